@@ -1,0 +1,178 @@
+"""Command-line interface: ``dobadrc <command> ...``.  It only parses and wires.
+
+Every user error (bad flag, bad value, unwritable path) ends with one line on stderr and
+exit status 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+__all__ = ["main", "UsageError"]
+
+
+class UsageError(Exception):
+    """A user error to report in one line with exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit 2 (argparse prints usage + message)
+        raise UsageError(f"{self.prog}: {message}")
+
+
+def _float_list(text: str) -> list[float]:
+    try:
+        vals = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected comma-separated numbers, got {text!r}"
+        ) from None
+    if not vals:
+        raise argparse.ArgumentTypeError("expected at least one number")
+    return vals
+
+
+# --------------------------------------------------------------------------------------- bode
+def _add_bode(sub):
+    p = sub.add_parser("bode", help="Bode magnitudes of the sensitivity functions (Fig. 2)")
+    p.add_argument("--order", type=int, required=True, help="plant order n >= 1")
+    p.add_argument("--wn", type=float, required=True, help="natural frequency [rad/s], > 0")
+    p.add_argument("--zeta", type=float, required=True, help="damping ratio, > 0")
+    p.add_argument("--eps", type=float, required=True, help="separation factor in (0, 1)")
+    p.add_argument("--eps-on", choices=("observer", "controller"), default="observer")
+    p.add_argument("--omega", type=_float_list, help="comma-separated frequencies [rad/s]")
+    p.add_argument("--wmin", type=float, default=1e-2, help="lowest frequency [rad/s]")
+    p.add_argument("--wmax", type=float, default=1e3, help="highest frequency [rad/s]")
+    p.add_argument("--points", type=int, default=200, help="number of log-spaced frequencies")
+    p.add_argument("--csv", help="write the magnitudes (dB) to this CSV file")
+    p.add_argument("--png", help="write a Bode magnitude figure to this PNG file")
+    p.set_defaults(func=_run_bode)
+
+
+BODE_COLUMNS = (
+    "omega_rad_s",
+    "L_dB",
+    "one_minus_L_dB",
+    "L_one_minus_L_dB",
+    "one_minus_L_squared_dB",
+    "e_xi_roeso_dB",
+    "e_xi_dobadrc_dB",
+)
+
+
+def _run_bode(args):
+    import numpy as np
+
+    from .analysis import disturbance_sensitivities, frequency_grid
+    from .design import tuning_from_bandwidth
+
+    tuning = tuning_from_bandwidth(args.order, args.wn, args.zeta, args.eps, args.eps_on)
+    if args.omega is not None:
+        omega = np.asarray(args.omega, dtype=float)
+        if np.any(~np.isfinite(omega)) or np.any(omega <= 0):
+            raise ValueError("--omega values must be finite and > 0")
+    else:
+        omega = frequency_grid(args.wmin, args.wmax, args.points)
+    fr = disturbance_sensitivities(
+        args.order,
+        tuning,
+        omega,
+        title=f"n={args.order}, wn={args.wn:g}, zeta={args.zeta:g}, eps={args.eps:g} "
+        f"on {args.eps_on}",
+    )
+    table = np.column_stack([omega] + [fr.magnitude_db(name) for name in fr.names])
+    if args.csv:
+        _write_text(args.csv, _csv_text(BODE_COLUMNS, table))
+    if args.png:
+        fig = fr.plot()
+        _save_figure(fig, args.png)
+    if not args.csv and not args.png:
+        head = ["omega[rad/s]", "L", "1-L", "L(1-L)", "(1-L)^2", "e/xi ROESO", "e/xi DOB"]
+        print("magnitudes in dB; " + fr.title)
+        print("".join(f"{h:>13s}" for h in head))
+        for row in table:
+            print("".join(f"{v:13.5g}" for v in row))
+    return 0
+
+
+# ------------------------------------------------------------------------------------ helpers
+def _csv_text(columns, rows) -> str:
+    lines = [",".join(columns)]
+    for row in rows:
+        lines.append(",".join(_fmt(v) for v in row))
+    return "\n".join(lines) + "\n"
+
+
+def _fmt(v) -> str:
+    if isinstance(v, str):
+        return v
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    return repr(float(v))
+
+
+def _write_text(path: str, text: str) -> None:
+    """Write atomically (temporary file then rename) so no half-written file is left."""
+    import os
+    import tempfile
+
+    directory = os.path.dirname(os.path.abspath(path))
+    try:
+        fd, tmp = tempfile.mkstemp(dir=directory, prefix=".tmp-")
+    except OSError as exc:
+        raise UsageError(f"cannot write {path}: {exc.strerror}") from None
+    with os.fdopen(fd, "w") as fh:
+        fh.write(text)
+    os.replace(tmp, path)
+
+
+def _save_figure(fig, path: str) -> None:
+    import matplotlib.pyplot as plt
+
+    try:
+        fig.savefig(path, dpi=120)
+    except OSError as exc:
+        raise UsageError(f"cannot write {path}: {exc.strerror}") from None
+    finally:
+        plt.close(fig)
+
+
+# --------------------------------------------------------------------------------------- main
+_COMMANDS = [_add_bode]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The full argument parser (one sub-parser per command)."""
+    parser = _Parser(prog="dobadrc", description="DOB+ADRC design, analysis and simulation")
+    sub = parser.add_subparsers(dest="command", parser_class=_Parser, required=True)
+    for add in _COMMANDS:
+        add(sub)
+    return parser
+
+
+def main(argv=None) -> int:
+    """Entry point of the ``dobadrc`` console script; returns the exit status."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    try:
+        args = build_parser().parse_args(argv)
+        return int(args.func(args) or 0)
+    except UsageError as exc:
+        msg = str(exc).replace("\n", " ") or "error"
+        if not msg.startswith("dobadrc"):
+            msg = f"dobadrc: error: {msg}"
+        print(msg, file=sys.stderr)
+        return 2
+    except (ValueError, OSError) as exc:
+        msg = str(exc).replace("\n", " ") or type(exc).__name__
+        print(f"dobadrc: error: {msg}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("dobadrc: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
