@@ -1,0 +1,488 @@
+"""The flexible moving crane of paper section III (Fig. 3), with its DC motors.
+
+Generalised coordinates ``q = (x, th1, th2)``: cart position [m] and link angles [rad] from
+the *upward* vertical (``q = 0`` is the upright, open-loop unstable pose).  Inputs: force ``F``
+[N] on the cart and torque ``tau`` [N m] on joint 1, produced by two DC motors with
+voltages ``E2`` (wheel of radius ``rt``, ``thm2 = x/rt``, ``F = tau_m2/rt``) and ``E1`` (joint 1,
+``thm1 = th1``, ``tau = tau_m1``).  The second joint is unactuated, with a torsional spring ``k``::
+
+              (X, Y)  end effector
+               o
+              /  link 2 (m2, L2, lc2, I2)
+             /
+            o  spring k                 X = x + L1 sin th1 + L2 sin th2
+           /   link 1 (m1, L1, lc1, I1) Y = L1 cos th1 + L2 cos th2
+          /  <- tau (motor 1)
+    [====o====]  cart M  -> F (motor 2 on a wheel of radius rt)
+    -----------------------------> x
+
+Lagrangian (eq 18-20, with the ``L1^2`` eq 22 lost restored)::
+
+    M(q) q'' + h(q, q') + dV/dq = B (F, tau),   B = [[1, 0], [0, 1], [0, 0]]
+
+This module holds the parameters, the equations of motion as pure array functions
+(vectorised over any leading batch shape), energies, kinematics, the linearisation and flat
+outputs (eq 21-25), the gains of eq 28, rest poses and holding inputs.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, fields, replace
+
+import numpy as np
+
+from .motors import motor_current_rate, motor_torque_gain, motor_viscous_coefficient
+
+__all__ = [
+    "CraneParams",
+    "PARAM_NAMES",
+    "crane_accelerations",
+    "crane_generalized_forces",
+    "end_effector",
+    "flat_output_rows",
+    "holding_inputs",
+    "input_gains",
+    "kinetic_energy",
+    "linearize",
+    "mass_matrix",
+    "potential_energy",
+    "potential_hessian",
+    "rest_pose",
+    "state_derivative",
+]
+
+
+@dataclass(frozen=True)
+class CraneParams:
+    """Crane and motor parameters; defaults are the paper's Table I.
+
+    Attributes
+    ----------
+    M, m1, m2 : float
+        Cart, link-1 and link-2 masses [kg].
+    lc1, L1, lc2, L2 : float
+        Centre-of-mass distances and lengths of links 1 and 2 [m].
+    I1, I2 : float
+        Link inertias about their centres of mass [kg m^2].
+    k : float
+        Torsional spring between the links [N m/rad].
+    g : float
+        Gravity [m/s^2] (Table I: 9.85).
+    rt : float
+        Radius of the cart wheel driven by motor 2 [m].
+    km1, Rm1, Bm1, Jm1, Lm1 : float
+        Motor 1 (joint 1): torque constant [N m/A], resistance [Ohm], viscous friction
+        [N m s], rotor inertia [kg m^2], inductance [H].
+    km2, Rm2, Bm2, Jm2, Lm2 : float
+        Motor 2 (cart wheel), same units.
+    """
+
+    M: float = 400.0
+    m1: float = 100.0
+    m2: float = 50.0
+    lc1: float = 0.75
+    L1: float = 2.0
+    lc2: float = 0.75
+    L2: float = 1.5
+    k: float = 800.0
+    I1: float = 0.5
+    I2: float = 0.3
+    g: float = 9.85
+    rt: float = 0.25
+    km1: float = 3.61
+    Rm1: float = 1.76
+    Bm1: float = 0.1
+    Jm1: float = 0.01
+    Lm1: float = 0.658e-3
+    km2: float = 3.61
+    Rm2: float = 1.76
+    Bm2: float = 0.1
+    Jm2: float = 0.01
+    Lm2: float = 0.658e-3
+
+    def __post_init__(self):
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise ValueError(f"crane parameter {f.name} must be a finite number (got {v!r})")
+            if f.name != "g" and v <= 0:
+                raise ValueError(f"crane parameter {f.name} must be > 0 (got {v!r})")
+            object.__setattr__(self, f.name, float(v))
+
+    def replace(self, **changes) -> CraneParams:
+        """A copy with some parameters changed (unknown names raise ``ValueError``)."""
+        unknown = set(changes) - set(PARAM_NAMES)
+        if unknown:
+            raise ValueError(
+                f"unknown crane parameter(s) {', '.join(sorted(unknown))}; "
+                f"known: {', '.join(PARAM_NAMES)}"
+            )
+        return replace(self, **changes)
+
+    def to_array(self) -> np.ndarray:
+        """Parameters as a float array in :data:`PARAM_NAMES` order (for compiled kernels)."""
+        return np.array([getattr(self, n) for n in PARAM_NAMES], dtype=float)
+
+    def as_dict(self) -> dict:
+        """Parameters as a plain dict."""
+        return asdict(self)
+
+
+PARAM_NAMES = tuple(f.name for f in fields(CraneParams))
+_I = {name: i for i, name in enumerate(PARAM_NAMES)}
+# indices into the parameter array (module constants: compiled kernels freeze them)
+P_M, P_M1, P_M2, P_LC1, P_L1, P_LC2, P_L2, P_K, P_I1, P_I2, P_G, P_RT = range(12)
+P_KM1, P_RM1, P_BM1, P_JM1, P_LM1, P_KM2, P_RM2, P_BM2, P_JM2, P_LM2 = range(12, 22)
+assert _I["Lm2"] == P_LM2 and _I["rt"] == P_RT
+
+
+# ------------------------------------------------------------------ equations of motion
+def mass_matrix(p, th1, th2):
+    """Entries ``(m11, m12, m13, m22, m23, m33)`` of the symmetric ``M(q)`` (eq 19, fixed).
+
+    ``p`` is :meth:`CraneParams.to_array`; angles may be arrays of any shape.
+    """
+    a = p[P_L1] * p[P_M2] + p[P_LC1] * p[P_M1]
+    m11 = p[P_M] + p[P_M1] + p[P_M2] + 0.0 * th1
+    m12 = a * np.cos(th1)
+    m13 = p[P_LC2] * p[P_M2] * np.cos(th2)
+    m22 = p[P_M2] * p[P_L1] ** 2 + p[P_M1] * p[P_LC1] ** 2 + p[P_I1] + 0.0 * th1
+    m23 = p[P_L1] * p[P_LC2] * p[P_M2] * np.cos(th1 - th2)
+    m33 = p[P_M2] * p[P_LC2] ** 2 + p[P_I2] + 0.0 * th1
+    return m11, m12, m13, m22, m23, m33
+
+
+def crane_accelerations(p, th1, th2, xd, th1d, th2d, Qx, Q1, Jx, J1):
+    """Accelerations ``(x'', th1'', th2'')`` from the generalised forces.
+
+    Solves ``(M(q) + diag(Jx, J1, 0)) q'' = (Qx, Q1, 0) - h(q, q') - dV/dq``.
+
+    Parameters
+    ----------
+    p : numpy.ndarray
+        Parameter array (:meth:`CraneParams.to_array`).
+    th1, th2, xd, th1d, th2d : float or numpy.ndarray
+        Angles [rad] and velocities [m/s, rad/s] (``x`` itself does not enter).
+    Qx, Q1 : float or numpy.ndarray
+        Generalised force on the cart [N] and torque on joint 1 [N m], damping included.
+    Jx, J1 : float
+        Added inertia on x [kg] and on th1 [kg m^2] (motor rotors; 0 without motors).
+
+    Returns
+    -------
+    tuple of 3 arrays
+        ``x''`` [m/s^2], ``th1''``, ``th2''`` [rad/s^2].
+    """
+    a = p[P_L1] * p[P_M2] + p[P_LC1] * p[P_M1]
+    b = p[P_LC2] * p[P_M2]
+    c = p[P_L1] * p[P_LC2] * p[P_M2]
+    s1, c1 = np.sin(th1), np.cos(th1)
+    s2, c2 = np.sin(th2), np.cos(th2)
+    s12, c12 = np.sin(th1 - th2), np.cos(th1 - th2)
+    m11 = p[P_M] + p[P_M1] + p[P_M2] + Jx
+    m12 = a * c1
+    m13 = b * c2
+    m22 = p[P_M2] * p[P_L1] ** 2 + p[P_M1] * p[P_LC1] ** 2 + p[P_I1] + J1
+    m23 = c * c12
+    m33 = p[P_M2] * p[P_LC2] ** 2 + p[P_I2]
+    g, k = p[P_G], p[P_K]
+    spring = k * (th2 - th1)
+    # right-hand side: Q - h - dV/dq   (h: Coriolis/centrifugal, see module docstring)
+    r1 = Qx + a * s1 * th1d * th1d + b * s2 * th2d * th2d
+    r2 = Q1 - c * s12 * th2d * th2d + a * g * s1 + spring
+    r3 = c * s12 * th1d * th1d + b * g * s2 - spring
+    # symmetric 3x3 solve by cofactors
+    A11 = m22 * m33 - m23 * m23
+    A12 = m13 * m23 - m12 * m33
+    A13 = m12 * m23 - m13 * m22
+    A22 = m11 * m33 - m13 * m13
+    A23 = m12 * m13 - m11 * m23
+    A33 = m11 * m22 - m12 * m12
+    inv_det = 1.0 / (m11 * A11 + m12 * A12 + m13 * A13)
+    xdd = (A11 * r1 + A12 * r2 + A13 * r3) * inv_det
+    th1dd = (A12 * r1 + A22 * r2 + A23 * r3) * inv_det
+    th2dd = (A13 * r1 + A23 * r2 + A33 * r3) * inv_det
+    return xdd, th1dd, th2dd
+
+
+def crane_generalized_forces(p, xd, th1d, E1, E2, F_ext, tau_ext, motors):
+    """Generalised forces ``(Qx, Q1)`` and added inertias ``(Jx, J1)`` for the reduced motor model.
+
+    ``motors`` is 0 (inputs are forces: ``Qx = F_ext``, ``Q1 = tau_ext``, voltages ignored) or
+    1 (DC motors with ``L_m ~ 0``, eq 27: voltages drive, back-EMF and friction damp, rotor
+    inertias add).  ``F_ext``/``tau_ext`` are added in both cases (force-injected
+    disturbances).
+    """
+    if motors == 0:
+        return F_ext + 0.0 * xd, tau_ext + 0.0 * th1d, 0.0, 0.0
+    rt = p[P_RT]
+    Qx = (
+        motor_torque_gain(p[P_KM2], p[P_RM2]) * E2 / rt
+        - motor_viscous_coefficient(p[P_KM2], p[P_RM2], p[P_BM2]) * xd / (rt * rt)
+        + F_ext
+    )
+    Q1 = (
+        motor_torque_gain(p[P_KM1], p[P_RM1]) * E1
+        - motor_viscous_coefficient(p[P_KM1], p[P_RM1], p[P_BM1]) * th1d
+        + tau_ext
+    )
+    return Qx, Q1, p[P_JM2] / (rt * rt), p[P_JM1]
+
+
+def state_derivative(p, state, E1=0.0, E2=0.0, F_ext=0.0, tau_ext=0.0, motors=1):
+    """Right-hand side of the plant, vectorised over a leading batch shape.
+
+    Parameters
+    ----------
+    p : numpy.ndarray
+        Parameter array.
+    state : numpy.ndarray
+        ``(..., 6)`` as ``(x, th1, th2, x', th1', th2')`` for ``motors`` in {0, 1}, or
+        ``(..., 8)`` with the armature currents ``(i1, i2)`` appended for ``motors=2``
+        (motors with inductance, eq 26).
+    E1, E2 : float or numpy.ndarray
+        Motor voltages [V] (ignored for ``motors=0``).
+    F_ext, tau_ext : float or numpy.ndarray
+        External generalised force [N] and torque [N m] (forces for ``motors=0``).
+    motors : {0, 1, 2}
+        Plant model: no motors, motors with ``L_m ~ 0`` (default), motors with inductance.
+
+    Returns
+    -------
+    numpy.ndarray
+        Time derivative, same shape as ``state``.
+    """
+    state = np.asarray(state, dtype=float)
+    th1, th2 = state[..., 1], state[..., 2]
+    xd, th1d, th2d = state[..., 3], state[..., 4], state[..., 5]
+    out = np.empty_like(state)
+    if motors == 2:
+        rt = p[P_RT]
+        i1, i2 = state[..., 6], state[..., 7]
+        Qx = p[P_KM2] * i2 / rt - p[P_BM2] * xd / (rt * rt) + F_ext
+        Q1 = p[P_KM1] * i1 - p[P_BM1] * th1d + tau_ext
+        Jx, J1 = p[P_JM2] / (rt * rt), p[P_JM1]
+        out[..., 6] = motor_current_rate(i1, th1d, E1, p[P_KM1], p[P_RM1], p[P_LM1])
+        out[..., 7] = motor_current_rate(i2, xd / rt, E2, p[P_KM2], p[P_RM2], p[P_LM2])
+    elif motors in (0, 1):
+        Qx, Q1, Jx, J1 = crane_generalized_forces(p, xd, th1d, E1, E2, F_ext, tau_ext, motors)
+    else:
+        raise ValueError(f"motors must be 0, 1 or 2 (got {motors!r})")
+    xdd, th1dd, th2dd = crane_accelerations(p, th1, th2, xd, th1d, th2d, Qx, Q1, Jx, J1)
+    out[..., 0], out[..., 1], out[..., 2] = xd, th1d, th2d
+    out[..., 3], out[..., 4], out[..., 5] = xdd, th1dd, th2dd
+    return out
+
+
+# ------------------------------------------------------------------ energy and kinematics
+def kinetic_energy(p, state, motors=False):
+    """Kinetic energy ``1/2 q'^T M(q) q'`` [J] (plus the motor rotors' if ``motors``)."""
+    state = np.asarray(state, dtype=float)
+    th1, th2 = state[..., 1], state[..., 2]
+    v = state[..., 3:6]
+    m11, m12, m13, m22, m23, m33 = mass_matrix(p, th1, th2)
+    if motors:
+        m11 = m11 + p[P_JM2] / p[P_RT] ** 2
+        m22 = m22 + p[P_JM1]
+    x, y, z = v[..., 0], v[..., 1], v[..., 2]
+    return 0.5 * (m11 * x * x + m22 * y * y + m33 * z * z) + m12 * x * y + m13 * x * z + m23 * y * z
+
+
+def potential_energy(p, q):
+    """Potential energy ``V(q)`` of eq 20 [J] (gravity and spring)."""
+    q = np.asarray(q, dtype=float)
+    th1, th2 = q[..., 1], q[..., 2]
+    return (
+        p[P_M1] * p[P_G] * p[P_LC1] * np.cos(th1)
+        + p[P_M2] * p[P_G] * (p[P_L1] * np.cos(th1) + p[P_LC2] * np.cos(th2))
+        + 0.5 * p[P_K] * (th2 - th1) ** 2
+    )
+
+
+def potential_gradient(p, q):
+    """``dV/dq`` [N, N m, N m]."""
+    q = np.asarray(q, dtype=float)
+    th1, th2 = q[..., 1], q[..., 2]
+    a = p[P_M1] * p[P_LC1] + p[P_M2] * p[P_L1]
+    b = p[P_M2] * p[P_LC2]
+    spring = p[P_K] * (th2 - th1)
+    return np.stack(
+        [0.0 * th1, -a * p[P_G] * np.sin(th1) - spring, -b * p[P_G] * np.sin(th2) + spring], -1
+    )
+
+
+def potential_hessian(p, q=(0.0, 0.0, 0.0)):
+    """Hessian of ``V`` at ``q`` (3x3); at ``q = 0`` it is the ``K`` of eq 21-23."""
+    th1, th2 = float(q[1]), float(q[2])
+    a = p[P_M1] * p[P_LC1] + p[P_M2] * p[P_L1]
+    b = p[P_M2] * p[P_LC2]
+    k = p[P_K]
+    return np.array(
+        [
+            [0.0, 0.0, 0.0],
+            [0.0, k - a * p[P_G] * np.cos(th1), -k],
+            [0.0, -k, k - b * p[P_G] * np.cos(th2)],
+        ]
+    )
+
+
+def end_effector(p, q):
+    """End-effector position ``(X, Y)`` [m] of the link tip."""
+    q = np.asarray(q, dtype=float)
+    x, th1, th2 = q[..., 0], q[..., 1], q[..., 2]
+    X = x + p[P_L1] * np.sin(th1) + p[P_L2] * np.sin(th2)
+    Y = p[P_L1] * np.cos(th1) + p[P_L2] * np.cos(th2)
+    return X, Y
+
+
+# ------------------------------------------------------------------ linear model, flat outputs
+def _mass_matrix_full(p, q):
+    m11, m12, m13, m22, m23, m33 = mass_matrix(p, float(q[1]), float(q[2]))
+    return np.array([[m11, m12, m13], [m12, m22, m23], [m13, m23, m33]], dtype=float)
+
+
+def linearize(params: CraneParams, q0=(0.0, 0.0, 0.0), inputs: str = "forces"):
+    """First-order model ``dx' = A dx + B du`` at a rest pose (state ``(q, q')``).
+
+    At rest the holding input balances ``dV/dq``, so the terms with ``dM/dq`` and the
+    velocity-quadratic ``h`` vanish: ``A = [[0, I], [-M^-1 H_V, -M^-1 D]]``.
+
+    Parameters
+    ----------
+    params : CraneParams
+    q0 : sequence of 3 floats
+        Rest pose (must satisfy the link-2 balance for the result to be an equilibrium).
+    inputs : {"forces", "voltages"}
+        ``(F, tau)`` without motors (eq 21), or ``(E1, E2)`` with the reduced motor model.
+
+    Returns
+    -------
+    dict
+        ``A`` (6x6), ``B`` (6x2), ``M`` (3x3 mass matrix used), ``K`` (Hessian of V),
+        ``input_names``.
+    """
+    p = params.to_array()
+    M = _mass_matrix_full(p, q0)
+    K = potential_hessian(p, q0)
+    Dmp = np.zeros((3, 3))
+    if inputs == "forces":
+        Bq = np.array([[1.0, 0.0], [0.0, 1.0], [0.0, 0.0]])
+        names = ("F", "tau")
+    elif inputs == "voltages":
+        rt = p[P_RT]
+        M = M + np.diag([p[P_JM2] / rt**2, p[P_JM1], 0.0])
+        Dmp[0, 0] = motor_viscous_coefficient(p[P_KM2], p[P_RM2], p[P_BM2]) / rt**2
+        Dmp[1, 1] = motor_viscous_coefficient(p[P_KM1], p[P_RM1], p[P_BM1])
+        Bq = np.array(
+            [
+                [0.0, motor_torque_gain(p[P_KM2], p[P_RM2]) / rt],
+                [motor_torque_gain(p[P_KM1], p[P_RM1]), 0.0],
+                [0.0, 0.0],
+            ]
+        )
+        names = ("E1", "E2")
+    else:
+        raise ValueError(f"inputs must be 'forces' or 'voltages' (got {inputs!r})")
+    Minv = np.linalg.inv(M)
+    A = np.block([[np.zeros((3, 3)), np.eye(3)], [-Minv @ K, -Minv @ Dmp]])
+    B = np.vstack([np.zeros((3, 2)), Minv @ Bq])
+    return {"A": A, "B": B, "M": M, "K": K, "input_names": names}
+
+
+def flat_output_rows(params: CraneParams):
+    """Rows of ``M(0)`` defining the flat outputs of eq 24: ``y1 = r1 . q``, ``y2 = r3 . q``."""
+    M0 = _mass_matrix_full(params.to_array(), (0.0, 0.0, 0.0))
+    return M0[0].copy(), M0[2].copy()
+
+
+def input_gains(params: CraneParams) -> dict:
+    """Gains of eq 25 and 28: ``beta22``, ``beta11_star``, ``beta22_star``.
+
+    ``y1'' = F`` and ``y2'''' = beta22 tau + ...`` on the linear model (eq 25); with the motors
+    ``y1'' = beta11* E2 + xi1``, ``y2'''' = beta22* E1 + xi2`` (eq 28), where
+    ``beta11* = k_m2 / (R_m2 r_t)`` and ``beta22* = beta22 k_m1 / R_m1``.
+
+    ``beta22 = -K[2] M0^-1 e_tau``: from ``M0 q'' + K q = B u``, ``y2'' = -K[2] q`` (row 3 of
+    ``B`` is zero) and so ``y2'''' = -K[2] q''``.
+    """
+    p = params.to_array()
+    M0 = _mass_matrix_full(p, (0.0, 0.0, 0.0))
+    K = potential_hessian(p)
+    beta22 = float(-K[2] @ np.linalg.solve(M0, [0.0, 1.0, 0.0]))
+    return {
+        "beta22": beta22,
+        "beta11_star": float(motor_torque_gain(p[P_KM2], p[P_RM2]) / p[P_RT]),
+        "beta22_star": float(beta22 * motor_torque_gain(p[P_KM1], p[P_RM1])),
+    }
+
+
+# ------------------------------------------------------------------ rest poses
+def rest_pose(params: CraneParams, X: float, Y: float, x_ref: float = 0.0) -> np.ndarray:
+    """The rest pose ``(x, th1, th2)`` with end effector at ``(X, Y)``.
+
+    Three conditions (SPEC section 2): ``X``, ``Y`` and the static balance of the unactuated
+    link, ``dV/dth2 = -m2 g lc2 sin th2 + k (th2 - th1) = 0``, which gives
+    ``th1 = th2 - m2 g lc2 sin(th2) / k``; ``Y(th2)`` is then solved on ``th2 in [0, pi]`` (first
+    root from the upright pose) and ``x`` follows from ``X``.  Of the mirror solutions
+    ``+-th``, the one with the cart closest to ``x_ref`` is returned.
+
+    Raises
+    ------
+    ValueError
+        If no balanced pose reaches ``Y`` (out of reach), or inputs are not finite.
+    """
+    from scipy.optimize import brentq
+
+    if not (math.isfinite(X) and math.isfinite(Y)):
+        raise ValueError(f"target (X, Y) must be finite (got {X!r}, {Y!r})")
+    p = params.to_array()
+    bgk = p[P_M2] * p[P_G] * p[P_LC2] / p[P_K]
+
+    def th1_of(th2):
+        return th2 - bgk * np.sin(th2)
+
+    def resid(th2):
+        return p[P_L1] * np.cos(th1_of(th2)) + p[P_L2] * np.cos(th2) - Y
+
+    grid = np.linspace(0.0, np.pi, 4001)
+    r = resid(grid)
+    if abs(r[0]) < 1e-13:
+        th2 = 0.0
+    else:
+        idx = np.nonzero(np.sign(r[:-1]) != np.sign(r[1:]))[0]
+        if idx.size == 0:
+            ymin = float(np.min(r + Y))
+            raise ValueError(
+                f"target (X, Y) = ({X:g}, {Y:g}) is out of reach: Y must be in "
+                f"[{ymin:.4g}, {p[P_L1] + p[P_L2]:.4g}] m for a balanced rest pose"
+            )
+        i = idx[0]
+        th2 = brentq(resid, grid[i], grid[i + 1], xtol=1e-15, rtol=4 * np.finfo(float).eps)
+    best = None
+    for sgn in (1.0, -1.0):
+        t2 = sgn * th2
+        t1 = th1_of(t2)
+        x = X - p[P_L1] * np.sin(t1) - p[P_L2] * np.sin(t2)
+        cand = np.array([x, t1, t2])
+        if best is None or abs(x - x_ref) < abs(best[0] - x_ref):
+            best = cand
+    return best
+
+
+def holding_inputs(params: CraneParams, q) -> dict:
+    """Inputs holding the crane at rest at ``q``: ``F`` [N], ``tau`` [N m], ``E1``, ``E2`` [V].
+
+    At rest ``B (F, tau) = dV/dq``; the motors then carry no back-EMF, so
+    ``E1 = tau R_m1 / k_m1`` and ``E2 = F r_t R_m2 / k_m2``.
+    """
+    p = params.to_array()
+    grad = potential_gradient(p, np.asarray(q, dtype=float))
+    F, tau = float(grad[0]), float(grad[1])
+    return {
+        "F": F,
+        "tau": tau,
+        "E1": tau / motor_torque_gain(p[P_KM1], p[P_RM1]),
+        "E2": F * p[P_RT] / motor_torque_gain(p[P_KM2], p[P_RM2]),
+        "link2_balance_residual": float(grad[2]),
+    }
