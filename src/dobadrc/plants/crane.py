@@ -32,13 +32,11 @@ from dataclasses import asdict, dataclass, fields, replace
 
 import numpy as np
 
-from .motors import motor_current_rate, motor_torque_gain, motor_viscous_coefficient
-
 __all__ = [
     "CraneParams",
     "PARAM_NAMES",
     "crane_accelerations",
-    "crane_generalized_forces",
+    "motor_forces",
     "end_effector",
     "flat_output_rows",
     "holding_inputs",
@@ -206,28 +204,57 @@ def crane_accelerations(p, th1, th2, xd, th1d, th2d, Qx, Q1, Jx, J1):
     return xdd, th1dd, th2dd
 
 
-def crane_generalized_forces(p, xd, th1d, E1, E2, F_ext, tau_ext, motors):
-    """Generalised forces ``(Qx, Q1)`` and added inertias ``(Jx, J1)`` for the reduced motor model.
+def motor_forces(p, xd, th1d, E1, E2, i1, i2, F_ext, tau_ext, motors):
+    """Generalised forces from the DC motors (paper eq 26-27), plus external forces.
 
-    ``motors`` is 0 (inputs are forces: ``Qx = F_ext``, ``Q1 = tau_ext``, voltages ignored) or
-    1 (DC motors with ``L_m ~ 0``, eq 27: voltages drive, back-EMF and friction damp, rotor
-    inertias add).  ``F_ext``/``tau_ext`` are added in both cases (force-injected
-    disturbances).
+    Motor 1 drives joint 1 (``thm1 = th1``, ``tau = tau_m1``); motor 2 drives the cart wheel
+    (``thm2 = x / rt``, ``F = tau_m2 / rt``).  With ``L_m ~ 0`` (eq 27)::
+
+        tau_m = (k_m / R_m) E - (B_m + k_m^2 / R_m) thm' - J_m thm''
+
+    and with the inductance (eq 26)::
+
+        L_m i' = E - R_m i - k_m thm'        tau_m = k_m i - B_m thm' - J_m thm''
+
+    The rotor inertia terms are returned as added inertias ``Jx = J_m2 / rt^2`` [kg] and
+    ``J1 = J_m1`` [kg m^2] for :func:`crane_accelerations`.  Units: E [V], i [A], forces [N],
+    torques [N m].  Pure arithmetic, so compiled kernels reuse it.
+
+    Parameters
+    ----------
+    p : numpy.ndarray
+        Parameter array.
+    xd, th1d : float or numpy.ndarray
+        Cart and joint-1 velocities [m/s, rad/s].
+    E1, E2 : float or numpy.ndarray
+        Motor voltages [V].
+    i1, i2 : float or numpy.ndarray
+        Armature currents [A] (used only for ``motors=2``).
+    F_ext, tau_ext : float or numpy.ndarray
+        External force on the cart [N] and torque on joint 1 [N m].
+    motors : {0, 1, 2}
+        0: no motors (voltages ignored, only external forces act); 1: eq 27; 2: eq 26.
+
+    Returns
+    -------
+    tuple
+        ``(Qx, Q1, Jx, J1, di1, di2)``: generalised forces, added inertias, current rates [A/s].
     """
     if motors == 0:
-        return F_ext + 0.0 * xd, tau_ext + 0.0 * th1d, 0.0, 0.0
+        return F_ext + 0.0 * xd, tau_ext + 0.0 * th1d, 0.0, 0.0, 0.0 * xd, 0.0 * xd
     rt = p[P_RT]
-    Qx = (
-        motor_torque_gain(p[P_KM2], p[P_RM2]) * E2 / rt
-        - motor_viscous_coefficient(p[P_KM2], p[P_RM2], p[P_BM2]) * xd / (rt * rt)
-        + F_ext
-    )
-    Q1 = (
-        motor_torque_gain(p[P_KM1], p[P_RM1]) * E1
-        - motor_viscous_coefficient(p[P_KM1], p[P_RM1], p[P_BM1]) * th1d
-        + tau_ext
-    )
-    return Qx, Q1, p[P_JM2] / (rt * rt), p[P_JM1]
+    w2 = xd / rt  # wheel speed [rad/s]
+    Jx = p[P_JM2] / (rt * rt)
+    J1 = p[P_JM1]
+    if motors == 1:
+        Qx = (p[P_KM2] / p[P_RM2] * E2 - (p[P_BM2] + p[P_KM2] ** 2 / p[P_RM2]) * w2) / rt + F_ext
+        Q1 = p[P_KM1] / p[P_RM1] * E1 - (p[P_BM1] + p[P_KM1] ** 2 / p[P_RM1]) * th1d + tau_ext
+        return Qx, Q1, Jx, J1, 0.0 * xd, 0.0 * xd
+    Qx = (p[P_KM2] * i2 - p[P_BM2] * w2) / rt + F_ext
+    Q1 = p[P_KM1] * i1 - p[P_BM1] * th1d + tau_ext
+    di1 = (E1 - p[P_RM1] * i1 - p[P_KM1] * th1d) / p[P_LM1]
+    di2 = (E2 - p[P_RM2] * i2 - p[P_KM2] * w2) / p[P_LM2]
+    return Qx, Q1, Jx, J1, di1, di2
 
 
 def state_derivative(p, state, E1=0.0, E2=0.0, F_ext=0.0, tau_ext=0.0, motors=1):
@@ -256,19 +283,14 @@ def state_derivative(p, state, E1=0.0, E2=0.0, F_ext=0.0, tau_ext=0.0, motors=1)
     state = np.asarray(state, dtype=float)
     th1, th2 = state[..., 1], state[..., 2]
     xd, th1d, th2d = state[..., 3], state[..., 4], state[..., 5]
-    out = np.empty_like(state)
-    if motors == 2:
-        rt = p[P_RT]
-        i1, i2 = state[..., 6], state[..., 7]
-        Qx = p[P_KM2] * i2 / rt - p[P_BM2] * xd / (rt * rt) + F_ext
-        Q1 = p[P_KM1] * i1 - p[P_BM1] * th1d + tau_ext
-        Jx, J1 = p[P_JM2] / (rt * rt), p[P_JM1]
-        out[..., 6] = motor_current_rate(i1, th1d, E1, p[P_KM1], p[P_RM1], p[P_LM1])
-        out[..., 7] = motor_current_rate(i2, xd / rt, E2, p[P_KM2], p[P_RM2], p[P_LM2])
-    elif motors in (0, 1):
-        Qx, Q1, Jx, J1 = crane_generalized_forces(p, xd, th1d, E1, E2, F_ext, tau_ext, motors)
-    else:
+    if motors not in (0, 1, 2):
         raise ValueError(f"motors must be 0, 1 or 2 (got {motors!r})")
+    out = np.empty_like(state)
+    i1 = state[..., 6] if motors == 2 else 0.0
+    i2 = state[..., 7] if motors == 2 else 0.0
+    Qx, Q1, Jx, J1, di1, di2 = motor_forces(p, xd, th1d, E1, E2, i1, i2, F_ext, tau_ext, motors)
+    if motors == 2:
+        out[..., 6], out[..., 7] = di1, di2
     xdd, th1dd, th2dd = crane_accelerations(p, th1, th2, xd, th1d, th2d, Qx, Q1, Jx, J1)
     out[..., 0], out[..., 1], out[..., 2] = xd, th1d, th2d
     out[..., 3], out[..., 4], out[..., 5] = xdd, th1dd, th2dd
@@ -372,12 +394,12 @@ def linearize(params: CraneParams, q0=(0.0, 0.0, 0.0), inputs: str = "forces"):
     elif inputs == "voltages":
         rt = p[P_RT]
         M = M + np.diag([p[P_JM2] / rt**2, p[P_JM1], 0.0])
-        Dmp[0, 0] = motor_viscous_coefficient(p[P_KM2], p[P_RM2], p[P_BM2]) / rt**2
-        Dmp[1, 1] = motor_viscous_coefficient(p[P_KM1], p[P_RM1], p[P_BM1])
+        Dmp[0, 0] = (p[P_BM2] + p[P_KM2] ** 2 / p[P_RM2]) / rt**2
+        Dmp[1, 1] = p[P_BM1] + p[P_KM1] ** 2 / p[P_RM1]
         Bq = np.array(
             [
-                [0.0, motor_torque_gain(p[P_KM2], p[P_RM2]) / rt],
-                [motor_torque_gain(p[P_KM1], p[P_RM1]), 0.0],
+                [0.0, (p[P_KM2] / p[P_RM2]) / rt],
+                [(p[P_KM1] / p[P_RM1]), 0.0],
                 [0.0, 0.0],
             ]
         )
@@ -412,8 +434,8 @@ def input_gains(params: CraneParams) -> dict:
     beta22 = float(-K[2] @ np.linalg.solve(M0, [0.0, 1.0, 0.0]))
     return {
         "beta22": beta22,
-        "beta11_star": float(motor_torque_gain(p[P_KM2], p[P_RM2]) / p[P_RT]),
-        "beta22_star": float(beta22 * motor_torque_gain(p[P_KM1], p[P_RM1])),
+        "beta11_star": float((p[P_KM2] / p[P_RM2]) / p[P_RT]),
+        "beta22_star": float(beta22 * (p[P_KM1] / p[P_RM1])),
     }
 
 
@@ -482,7 +504,7 @@ def holding_inputs(params: CraneParams, q) -> dict:
     return {
         "F": F,
         "tau": tau,
-        "E1": tau / motor_torque_gain(p[P_KM1], p[P_RM1]),
-        "E2": F * p[P_RT] / motor_torque_gain(p[P_KM2], p[P_RM2]),
+        "E1": tau / (p[P_KM1] / p[P_RM1]),
+        "E2": F * p[P_RT] / (p[P_KM2] / p[P_RM2]),
         "link2_balance_residual": float(grad[2]),
     }

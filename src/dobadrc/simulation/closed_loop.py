@@ -1,0 +1,468 @@
+"""The paper's closed loop on the crane (eq 29-33): two decoupled SISO loops, feedforward,
+disturbances, and the metrics of eq 34.
+
+::
+
+    y1* (Bezier) --> [ E2* = y1*''/beta11* ] --(+)--> E2 --(+ xi_ex1)--> +---------+
+    e1 = y1 - y1* -> [ controller n = 2   ] --u1--^                      |  crane  |--> q
+    y2* (Bezier) --> [ E1* = y2*''''/beta22*] -(+)--> E1 --(+ xi_ex2)--> | + motors|
+    e2 = y2 - y2* -> [ controller n = 4   ] --u2--^                      +---------+
+                 y1 = M(0)[1] q, y2 = M(0)[3] q  (flat outputs, eq 24)
+
+:func:`build_run` turns a :class:`~dobadrc.simulation.scenario.Scenario` and a scheme into the
+arrays of the compiled kernel; :func:`simulate` runs one (``engine="fast"`` is the compiled
+Dormand-Prince integrator, ``"reference"`` is scipy's DOP853 on the same right-hand side)
+and returns a :class:`SimulationResult`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..design import SCHEMES, make_controller
+from ..plants import end_effector, flat_output_rows, input_gains, rest_pose
+from ..trajectory import bezier_psi_coefficients
+from . import kernel as K
+from .metrics import tracking_metrics
+from .scenario import Scenario
+
+__all__ = ["RunSetup", "SimulationResult", "build_run", "simulate", "ENGINES"]
+
+ENGINES = ("fast", "reference")
+STATUS_TEXT = {
+    K.STATUS_OK: "completed",
+    K.STATUS_NONFINITE: "non-finite state (NaN or inf)",
+    K.STATUS_DIVERGED: "state left the sane range (|x| > 100 m or |angle| > pi)",
+    K.STATUS_STEPSIZE: "step size underflow (blow-up)",
+    K.STATUS_MAXSTEPS: "too many integration steps",
+}
+
+
+@dataclass
+class RunSetup:
+    """Everything the kernel needs for one run, plus the design objects for post-processing."""
+
+    scenario: Scenario
+    scheme: str
+    controllers: tuple  # (y1 controller, y2 controller) design objects
+    systems: tuple  # their LinearSystem realisations
+    betas: tuple  # controller input gains used (scaled)
+    p: np.ndarray
+    cv: np.ndarray
+    g: np.ndarray
+    s0: np.ndarray
+    breaks: np.ndarray
+    t_out: np.ndarray
+    psi: tuple  # (c0, c2, c4) psi, psi'', psi'''' coefficients
+    q_final: np.ndarray
+    y_final: tuple
+    active: np.ndarray  # indices of the states that are in use
+
+
+def _pack(cv, lin, offs, nmax):
+    A_off, be_off, bu_off, c_off, d_off = offs
+    n = lin.nstates
+    if n > nmax:
+        raise ValueError(f"controller with {n} states exceeds the kernel's {nmax} slots")
+    iu = lin.index("u")
+    if lin.D[iu, 1] != 0.0:
+        raise ValueError("controller has feedthrough from u_applied (algebraic loop)")
+    A = np.zeros((nmax, nmax))
+    A[:n, :n] = lin.A
+    cv[A_off : A_off + nmax * nmax] = A.ravel()
+    cv[be_off : be_off + n] = lin.B[:, 0]
+    cv[bu_off : bu_off + n] = lin.B[:, 1]
+    cv[c_off : c_off + n] = lin.C[iu]
+    cv[d_off] = lin.D[iu, 0]
+
+
+def build_run(scenario: Scenario, scheme: str, crane=None) -> RunSetup:
+    """Kernel arrays for ``scheme`` (``"roeso_adrc"`` or ``"dob_adrc"``) on ``scenario``.
+
+    ``crane`` overrides the simulated plant's parameters (the controllers keep using
+    ``scenario.nominal``).
+    """
+    if scheme not in SCHEMES:
+        raise ValueError(f"scheme must be one of {', '.join(SCHEMES)} (got {scheme!r})")
+    sc = scenario
+    nominal = sc.nominal
+    plant = crane if crane is not None else sc.crane
+    motors = sc.motor_model
+    gains = input_gains(nominal)
+    if motors:
+        b1, b2 = gains["beta11_star"], gains["beta22_star"]
+    else:  # force/torque inputs: y1'' = F, y2'''' = beta22 tau (eq 25)
+        b1, b2 = 1.0, gains["beta22"]
+    b1, b2 = b1 * sc.beta_scale, b2 * sc.beta_scale
+    c1 = make_controller(scheme, 2, b1, sc.y1.tuning(2, sc.eps_on))
+    c2 = make_controller(scheme, 4, b2, sc.y2.tuning(4, sc.eps_on))
+    l1, l2 = c1.system(), c2.system()
+    cv = np.zeros(K.NCV)
+    _pack(cv, l1, (K.CV_A1, K.CV_B1E, K.CV_B1U, K.CV_C1, K.CV_D1), K.NC1)
+    _pack(cv, l2, (K.CV_A2, K.CV_B2E, K.CV_B2U, K.CV_C2, K.CV_D2), K.NC2)
+    cv[K.CV_FF1], cv[K.CV_FF2] = 1.0 / b1, 1.0 / b2
+    r1, r3 = flat_output_rows(nominal)
+    cv[K.CV_R1 : K.CV_R1 + 3] = r1
+    cv[K.CV_R3 : K.CV_R3 + 3] = r3
+    q_f = rest_pose(nominal, *sc.target)
+    y_f = (float(r1 @ q_f), float(r3 @ q_f))
+    cv[K.CV_Y1I], cv[K.CV_Y1F], cv[K.CV_Y2I], cv[K.CV_Y2F] = 0.0, y_f[0], 0.0, y_f[1]
+    g = np.zeros(K.NG)
+    g[K.G_T0], g[K.G_TF] = sc.t0, sc.tf
+    g[K.G_DIST] = {"none": K.DIST_NONE, "voltage": K.DIST_VOLTAGE, "force": K.DIST_FORCE}[
+        sc.disturbance
+    ]
+    # SPEC section 2: xi_ex1 = 10 w(t) + 5 [t >= 5], xi_ex2 = w(t) + 0.5 [t >= 5]
+    g[K.G_AMP1], g[K.G_STEP1], g[K.G_AMP2], g[K.G_STEP2], g[K.G_TSTEP] = 10.0, 5.0, 1.0, 0.5, 5.0
+    g[K.G_MOTORS] = motors
+    g[K.G_XMAX], g[K.G_THMAX] = 100.0, np.pi
+    c = bezier_psi_coefficients(4)
+    psi = (c, np.polyder(c, 2), np.polyder(c, 4))
+    breaks = {0.0, sc.t0, sc.tf, sc.T}
+    if sc.disturbance != "none" and g[K.G_TSTEP] < sc.T:
+        breaks.add(float(g[K.G_TSTEP]))
+    dt = sc.solver.output_dt
+    t_out = np.arange(0.0, sc.T + 0.5 * dt, dt)
+    t_out[-1] = min(t_out[-1], sc.T)
+    active = np.concatenate(
+        [
+            np.arange(8 if motors == 2 else 6),
+            K.S_C1 + np.arange(l1.nstates),
+            K.S_C2 + np.arange(l2.nstates),
+        ]
+    )
+    return RunSetup(
+        sc,
+        scheme,
+        (c1, c2),
+        (l1, l2),
+        (b1, b2),
+        plant.to_array(),
+        cv,
+        g,
+        np.zeros(K.NS),
+        np.array(sorted(b for b in breaks if b <= sc.T)),
+        t_out,
+        psi,
+        q_f,
+        y_f,
+        active,
+    )
+
+
+@dataclass
+class SimulationResult:
+    """Outcome of one closed-loop run.
+
+    Attributes
+    ----------
+    scheme : str
+    engine : str
+    status : str
+        ``"completed"`` or the reason the run was stopped early.
+    t_end : float
+        Time reached [s].
+    ISE_y1, ISE_y2 : float
+        Integral square tracking errors over ``[0, t_end]`` (eq 34).
+    stable : bool
+        Completed, and the loop's Jacobian at the final state has all eigenvalues in the
+        open left half-plane (local asymptotic stability around where it ended).
+    reached_target : bool
+        End effector within 1 cm of the target at ``T``.
+    t, states : numpy.ndarray or None
+        Recorded samples (``None`` when not recorded).
+    """
+
+    setup: RunSetup
+    engine: str
+    status: str
+    t_end: float
+    final_state: np.ndarray
+    t: np.ndarray | None = None
+    states: np.ndarray | None = None
+    n_rhs: int = 0
+    spectral_abscissa: float = float("nan")
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def scheme(self) -> str:
+        """Scheme name."""
+        return self.setup.scheme
+
+    @property
+    def completed(self) -> bool:
+        """Whether the integration reached ``T``."""
+        return self.status == "completed"
+
+    @property
+    def ISE_y1(self) -> float:
+        """ISE of y1 (eq 34)."""
+        return float(self.final_state[K.S_ISE1])
+
+    @property
+    def ISE_y2(self) -> float:
+        """ISE of y2 (eq 34)."""
+        return float(self.final_state[K.S_ISE2])
+
+    @property
+    def end_effector_error(self) -> float:
+        """Distance of the end effector from the target at the end [m]."""
+        X, Y = end_effector(self.setup.p, self.final_state[:3])
+        return float(np.hypot(X - self.setup.scenario.target[0], Y - self.setup.scenario.target[1]))
+
+    @property
+    def reached_target(self) -> bool:
+        """Completed with the end effector within 1 cm of the target."""
+        return self.completed and self.end_effector_error < 0.01
+
+    @property
+    def stable(self) -> bool:
+        """Completed and locally asymptotically stable at the final state."""
+        return self.completed and bool(self.spectral_abscissa < 0.0)
+
+    def summary(self) -> dict:
+        """JSON-ready record of this run (the ``summary.json`` entry)."""
+        d = {
+            "ISE_y1": self.ISE_y1,
+            "ISE_y2": self.ISE_y2,
+            "stable": self.stable,
+            "reached_target": self.reached_target,
+            "status": self.status,
+            "t_end": self.t_end,
+            "end_effector_error_m": self.end_effector_error,
+            "spectral_abscissa": self.spectral_abscissa,
+            "beta_scale": self.setup.scenario.beta_scale,
+            "engine": self.engine,
+        }
+        if self.states is not None:
+            sig = self.signals()
+            for ch, (e, v) in {"y1": ("e1", "E2"), "y2": ("e2", "E1")}.items():
+                for k, val in tracking_metrics(sig["t"], sig[e], sig[v]).items():
+                    d[f"{k}_{ch}"] = val
+        d.update(self.extra)
+        return d
+
+    def signals(self) -> dict:
+        """Named time series from the recorded states (requires ``record=True``).
+
+        Keys: ``t`` [s]; ``y1, y2, y1_ref, y2_ref, e1, e2`` (flat-output units); ``E1, E2``
+        (applied inputs, V; N m / N without motors), ``E1_ff, E2_ff`` (feedforward), ``u1,
+        u2`` (controller commands), ``x, th1, th2`` [m, rad]; ``X, Y`` end effector [m];
+        controller estimates ``y1_<name>``, ``y2_<name>`` (``z`` for ROESO-ADRC, ``z_do`` and
+        ``zeta_hat`` for DOB+ADRC); ``xi1_true`` (the lumped disturbance of the y1 channel,
+        ``e1'' - beta11* u1``, exact from the model) and ``xi2_true`` (``e2'''' - beta22* u2``,
+        with ``e2''''`` by numerical differentiation of the exact ``e2''``).
+        """
+        if self.states is None:
+            raise ValueError("this run was not recorded (use record=True)")
+        st = self.setup
+        n = self.t.size
+        out = {k: np.empty(n) for k in ("e1", "e2", "u1", "u2", "E1", "E2", "F", "tau")}
+        ds = np.empty(K.NS)
+        y2dd = np.empty(n)
+        e1dd = np.empty(n)
+        refs = np.empty((n, 4))
+        for k in range(n):
+            t, s = self.t[k], self.states[k]
+            e1, e2, u1, u2, E1, E2, F, tau = K.loop_signals(t, s, st.p, st.cv, st.g, *st.psi)
+            for name, v in zip(
+                ("e1", "e2", "u1", "u2", "E1", "E2", "F", "tau"),
+                (e1, e2, u1, u2, E1, E2, F, tau),
+                strict=True,
+            ):
+                out[name][k] = v
+            refs[k] = K.references(t, st.cv, st.g, *st.psi)
+            K.loop_rhs(t, s, ds, st.p, st.cv, st.g, *st.psi)
+            qdd = ds[3:6]
+            e1dd[k] = st.cv[K.CV_R1 : K.CV_R1 + 3] @ qdd - refs[k, 1]
+            y2dd[k] = st.cv[K.CV_R3 : K.CV_R3 + 3] @ qdd
+        out["t"] = self.t
+        out["y1_ref"], out["y2_ref"] = refs[:, 0], refs[:, 2]
+        q = self.states[:, :3]
+        out["y1"] = q @ st.cv[K.CV_R1 : K.CV_R1 + 3]
+        out["y2"] = q @ st.cv[K.CV_R3 : K.CV_R3 + 3]
+        out["E2_ff"] = st.cv[K.CV_FF1] * refs[:, 1]
+        out["E1_ff"] = st.cv[K.CV_FF2] * refs[:, 3]
+        out["x"], out["th1"], out["th2"] = q[:, 0], q[:, 1], q[:, 2]
+        out["X"], out["Y"] = end_effector(st.p, q)
+        for ch, lin, off, e, u in (
+            ("y1", st.systems[0], K.S_C1, "e1", "u1"),
+            ("y2", st.systems[1], K.S_C2, "e2", "u2"),
+        ):
+            xc = self.states[:, off : off + lin.nstates]
+            w = np.column_stack([out[e], out[u]])
+            est = xc @ lin.C.T + w @ lin.D.T
+            for j, name in enumerate(lin.outputs[1:], start=1):
+                out[f"{ch}_{name.split('_', 1)[1] if name.startswith('in_') else name}"] = est[:, j]
+        out["xi1_true"] = e1dd - st.betas[0] * out["u1"]
+        e2dd = y2dd - np.gradient(np.gradient(out["y2_ref"], self.t), self.t)
+        out["xi2_true"] = np.gradient(np.gradient(e2dd, self.t), self.t) - st.betas[1] * out["u2"]
+        return out
+
+    def plot(self, fig=None, label=None):
+        """Outputs with references, tracking errors and applied voltages (3 x 2 panels)."""
+        from .plotting import plot_tracking
+
+        return plot_tracking([self], [label or self.scheme], fig=fig)
+
+
+def _jacobian_abscissa(setup: RunSetup, t: float, s: np.ndarray) -> float:
+    """Largest real part of the eigenvalues of d f / d s over the active states at (t, s)."""
+    idx = setup.active
+    J = np.empty((idx.size, idx.size))
+    f1 = np.empty(K.NS)
+    f2 = np.empty(K.NS)
+    for col, i in enumerate(idx):
+        h = 1e-6 * max(1.0, abs(s[i]))
+        sp, sm = s.copy(), s.copy()
+        sp[i] += h
+        sm[i] -= h
+        K.loop_rhs(t, sp, f1, setup.p, setup.cv, setup.g, *setup.psi)
+        K.loop_rhs(t, sm, f2, setup.p, setup.cv, setup.g, *setup.psi)
+        J[:, col] = (f1[idx] - f2[idx]) / (2 * h)
+    if not np.all(np.isfinite(J)):
+        return float("nan")
+    return float(np.max(np.linalg.eigvals(J).real))
+
+
+def finish(setup, engine, code, t_end, s_final, t=None, states=None, n_rhs=0, message=None):
+    """Wrap a finished integration into a :class:`SimulationResult` (stability included)."""
+    status = message or STATUS_TEXT.get(int(code), f"status {code}")
+    res = SimulationResult(
+        setup, engine, status, float(t_end), np.asarray(s_final).copy(), t, states, int(n_rhs)
+    )
+    if res.completed:
+        res.spectral_abscissa = _jacobian_abscissa(setup, float(t_end), res.final_state)
+    if states is not None and not res.completed:
+        keep = t <= t_end
+        res.t, res.states = t[keep], states[keep]
+    return res
+
+
+def _run_fast(setup: RunSetup, record: bool, rtol, atol):
+    sv = setup.scenario.solver
+    out = np.zeros((setup.t_out.size if record else 0, K.NS))
+    code, t_end, s_final, n_rhs, _ = K.integrate(
+        setup.s0,
+        setup.breaks,
+        setup.t_out,
+        setup.p,
+        setup.cv,
+        setup.g,
+        *setup.psi,
+        rtol,
+        atol,
+        sv.max_steps,
+        out,
+    )
+    return finish(
+        setup,
+        "fast",
+        code,
+        t_end,
+        s_final,
+        setup.t_out if record else None,
+        out if record else None,
+        n_rhs,
+    )
+
+
+def _run_reference(setup: RunSetup, record: bool, rtol, atol):
+    from scipy.integrate import solve_ivp
+
+    args = (setup.p, setup.cv, setup.g, *setup.psi)
+    counter = [0]
+
+    def f(t, s):
+        ds = np.empty(K.NS)
+        K.loop_rhs(t, s, ds, *args)
+        counter[0] += 1
+        return ds
+
+    thmax, xmax = setup.g[K.G_THMAX], setup.g[K.G_XMAX]
+
+    def bound(t, s):
+        return min(thmax - abs(s[1]), thmax - abs(s[2]), xmax - abs(s[0]))
+
+    bound.terminal = True
+    s = setup.s0.copy()
+    t_out = setup.t_out
+    states = np.full((t_out.size, K.NS), np.nan) if record else None
+    for a, b in zip(setup.breaks[:-1], setup.breaks[1:], strict=True):
+        with np.errstate(all="ignore"):
+            sol = solve_ivp(
+                f,
+                (a, b),
+                s,
+                method="DOP853",
+                rtol=rtol,
+                atol=atol,
+                dense_output=record,
+                events=bound,
+            )
+        t_end = sol.t[-1]
+        if record:
+            m = (t_out >= a) & (t_out <= t_end) if a == 0.0 else (t_out > a) & (t_out <= t_end)
+            if np.any(m):
+                states[m] = sol.sol(t_out[m]).T
+        s = sol.y[:, -1]
+        if sol.status == -1 or not np.all(np.isfinite(s)):
+            return finish(
+                setup,
+                "reference",
+                K.STATUS_STEPSIZE,
+                t_end,
+                s,
+                t_out,
+                states,
+                counter[0],
+                message=f"integration failed: {sol.message}",
+            )
+        if sol.status == 1:
+            return finish(
+                setup, "reference", K.STATUS_DIVERGED, t_end, s, t_out, states, counter[0]
+            )
+    return finish(setup, "reference", K.STATUS_OK, setup.breaks[-1], s, t_out, states, counter[0])
+
+
+def simulate(
+    scenario: Scenario | None = None,
+    scheme: str = "dob_adrc",
+    engine: str = "fast",
+    record: bool = True,
+    rtol: float | None = None,
+    atol: float | None = None,
+    crane=None,
+) -> SimulationResult:
+    """Simulate one closed-loop run.
+
+    Parameters
+    ----------
+    scenario : Scenario, optional
+        Defaults to SPEC's default scenario.
+    scheme : {"roeso_adrc", "dob_adrc"}
+    engine : {"fast", "reference"}
+        Compiled Dormand-Prince 5(4) (default) or scipy's DOP853 on the same right-hand side.
+    record : bool
+        Keep the sampled time series (``scenario.solver.output_dt``).
+    rtol, atol : float, optional
+        Override the scenario's tolerances.
+    crane : CraneParams, optional
+        Simulated plant parameters (the controllers keep the nominal model).
+
+    Returns
+    -------
+    SimulationResult
+        An unstable or diverging run is returned with ``stable=False`` and the reason in
+        ``status``; it never raises for that.
+    """
+    scenario = scenario or Scenario()
+    if engine not in ENGINES:
+        raise ValueError(f"engine must be one of {', '.join(ENGINES)} (got {engine!r})")
+    setup = build_run(scenario, scheme, crane)
+    rtol = scenario.solver.rtol if rtol is None else rtol
+    atol = scenario.solver.atol if atol is None else atol
+    run = _run_fast if engine == "fast" else _run_reference
+    return run(setup, record, rtol, atol)

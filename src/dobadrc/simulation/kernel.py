@@ -1,0 +1,326 @@
+"""The compiled closed loop: one right-hand side and an adaptive Dormand-Prince 5(4) integrator.
+
+Everything is plain arrays so that numba compiles it (``cache=True``) and a batch runs in
+parallel with ``prange``.  The plant functions are the very ones of
+:mod:`dobadrc.plants.crane` (compiled here, not rewritten).
+
+State vector (``NS = 22`` entries, unused slots stay 0)::
+
+    0..5   x, th1, th2, x', th1', th2'     plant [m, rad, m/s, rad/s]
+    6..7   i1, i2                          armature currents [A] (motor model 2 only)
+    8..11  controller of y1 (<= 4 states)  12..19 controller of y2 (<= 8 states)
+    20,21  ISE_y1, ISE_y2                  running integrals of e^2 (eq 34)
+
+Per-run controller vector ``cv`` (layout ``CV_*``): both channels' matrices
+``x_c' = A x_c + b_e e + b_u u_applied``, ``u = c . x_c + d e``, feedforward gains
+``1/beta*``, flat-output rows and reference end values.  Global vector ``g`` (``G_*``):
+reference timing, disturbance settings and the motor model.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from ..plants.crane import crane_accelerations, motor_forces
+
+NC1, NC2 = 4, 8
+S_C1, S_C2, S_ISE1, S_ISE2, NS = 8, 12, 20, 21, 22
+
+CV_A1 = 0
+CV_B1E = CV_A1 + NC1 * NC1
+CV_B1U = CV_B1E + NC1
+CV_C1 = CV_B1U + NC1
+CV_D1 = CV_C1 + NC1
+CV_A2 = CV_D1 + 1
+CV_B2E = CV_A2 + NC2 * NC2
+CV_B2U = CV_B2E + NC2
+CV_C2 = CV_B2U + NC2
+CV_D2 = CV_C2 + NC2
+CV_FF1 = CV_D2 + 1  # 1 / beta11* used by the feedforward of y1 (input E2)
+CV_FF2 = CV_FF1 + 1  # 1 / beta22* (input E1)
+CV_R1 = CV_FF2 + 1  # 3 entries: y1 = r1 . q
+CV_R3 = CV_R1 + 3  # 3 entries: y2 = r3 . q
+CV_Y1I, CV_Y1F, CV_Y2I, CV_Y2F = CV_R3 + 3, CV_R3 + 4, CV_R3 + 5, CV_R3 + 6
+NCV = CV_Y2F + 1
+
+G_T0, G_TF, G_DIST, G_AMP1, G_STEP1, G_AMP2, G_STEP2, G_TSTEP, G_MOTORS = range(9)
+G_XMAX, G_THMAX = 9, 10
+NG = 11
+DIST_NONE, DIST_VOLTAGE, DIST_FORCE = 0, 1, 2
+
+_jit = numba.njit(cache=True, fastmath=False, error_model="numpy")
+_acc = _jit(crane_accelerations)
+_motor = _jit(motor_forces)
+
+
+@_jit
+def horner(c, x):
+    """Polynomial value, coefficients highest first."""
+    r = 0.0
+    for k in range(c.size):
+        r = r * x + c[k]
+    return r
+
+
+@_jit
+def disturbance(t, g):
+    """Exogenous disturbances ``(xi_ex1, xi_ex2)`` of SPEC section 2 at time ``t`` [s]."""
+    if g[G_DIST] == DIST_NONE:
+        return 0.0, 0.0
+    w = math.exp(-(math.sin(0.2 * t) ** 2)) * math.sin(4.0 * t) * math.cos(t)
+    step = 1.0 if t >= g[G_TSTEP] else 0.0
+    return g[G_AMP1] * w + g[G_STEP1] * step, g[G_AMP2] * w + g[G_STEP2] * step
+
+
+@_jit
+def references(t, cv, g, c0, c2, c4):
+    """``(y1*, y1*'', y2*, y2*'''')`` of the Bezier blend at ``t``."""
+    t0, tf = g[G_T0], g[G_TF]
+    T = tf - t0
+    tau = (t - t0) / T
+    inside = 1.0
+    if tau <= 0.0:
+        tau, inside = 0.0, 0.0
+    elif tau >= 1.0:
+        tau, inside = 1.0, 0.0
+    psi = horner(c0, tau)
+    psi2 = inside * horner(c2, tau) / (T * T)
+    psi4 = inside * horner(c4, tau) / (T * T * T * T)
+    d1 = cv[CV_Y1F] - cv[CV_Y1I]
+    d2 = cv[CV_Y2F] - cv[CV_Y2I]
+    return cv[CV_Y1I] + d1 * psi, d1 * psi2, cv[CV_Y2I] + d2 * psi, d2 * psi4
+
+
+@_jit
+def loop_signals(t, s, p, cv, g, c0, c2, c4):
+    """Tracking errors, controller commands and applied inputs at ``(t, s)``.
+
+    Returns ``(e1, e2, u1, u2, E1, E2, F_ext, tau_ext)``: u1 drives y1 through E2 (cart motor),
+    u2 drives y2 through E1 (joint motor); E includes the feedforward and, in voltage mode,
+    the disturbance.
+    """
+    y1s, y1s2, y2s, y2s4 = references(t, cv, g, c0, c2, c4)
+    y1 = cv[CV_R1] * s[0] + cv[CV_R1 + 1] * s[1] + cv[CV_R1 + 2] * s[2]
+    y2 = cv[CV_R3] * s[0] + cv[CV_R3 + 1] * s[1] + cv[CV_R3 + 2] * s[2]
+    e1 = y1 - y1s
+    e2 = y2 - y2s
+    u1 = cv[CV_D1] * e1
+    for i in range(NC1):
+        u1 += cv[CV_C1 + i] * s[S_C1 + i]
+    u2 = cv[CV_D2] * e2
+    for i in range(NC2):
+        u2 += cv[CV_C2 + i] * s[S_C2 + i]
+    E2 = cv[CV_FF1] * y1s2 + u1
+    E1 = cv[CV_FF2] * y2s4 + u2
+    xi1, xi2 = disturbance(t, g)
+    F_ext, tau_ext = 0.0, 0.0
+    if g[G_DIST] == DIST_FORCE or g[G_MOTORS] == 0:
+        F_ext, tau_ext = xi1, xi2
+        if g[G_MOTORS] == 0:  # no motors: the commands are the force and torque themselves
+            F_ext += E2
+            tau_ext += E1
+    else:
+        E2 += xi1
+        E1 += xi2
+    return e1, e2, u1, u2, E1, E2, F_ext, tau_ext
+
+
+@_jit
+def loop_rhs(t, s, ds, p, cv, g, c0, c2, c4):
+    """Closed-loop right-hand side: writes ``ds = f(t, s)``."""
+    e1, e2, u1, u2, E1, E2, F_ext, tau_ext = loop_signals(t, s, p, cv, g, c0, c2, c4)
+    motors = int(g[G_MOTORS])
+    Qx, Q1, Jx, J1, di1, di2 = _motor(p, s[3], s[4], E1, E2, s[6], s[7], F_ext, tau_ext, motors)
+    xdd, th1dd, th2dd = _acc(p, s[1], s[2], s[3], s[4], s[5], Qx, Q1, Jx, J1)
+    ds[0], ds[1], ds[2] = s[3], s[4], s[5]
+    ds[3], ds[4], ds[5] = xdd, th1dd, th2dd
+    ds[6], ds[7] = di1, di2
+    # controllers (observers read the applied input error u: no limits here)
+    for i in range(NC1):
+        acc = cv[CV_B1E + i] * e1 + cv[CV_B1U + i] * u1
+        for j in range(NC1):
+            acc += cv[CV_A1 + i * NC1 + j] * s[S_C1 + j]
+        ds[S_C1 + i] = acc
+    for i in range(NC2):
+        acc = cv[CV_B2E + i] * e2 + cv[CV_B2U + i] * u2
+        for j in range(NC2):
+            acc += cv[CV_A2 + i * NC2 + j] * s[S_C2 + j]
+        ds[S_C2 + i] = acc
+    ds[S_ISE1] = e1 * e1
+    ds[S_ISE2] = e2 * e2
+
+
+# ---------------------------------------------------------------- Dormand-Prince 5(4)
+# Butcher tableau (Dormand & Prince 1980) and Shampine's 4th-order dense output
+# (Hairer, Norsett & Wanner, Solving ODEs I, sec. II.6; same numbers as scipy's RK45).
+_C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0])
+_A = np.array(
+    [
+        [0.0, 0.0, 0.0, 0.0, 0.0],
+        [1 / 5, 0.0, 0.0, 0.0, 0.0],
+        [3 / 40, 9 / 40, 0.0, 0.0, 0.0],
+        [44 / 45, -56 / 15, 32 / 9, 0.0, 0.0],
+        [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0.0],
+        [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656],
+    ]
+)
+_B = np.array([35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84])
+_E = np.array([-71 / 57600, 0.0, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525, 1 / 40])
+_P = np.array(
+    [
+        [1.0, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
+        [0.0, 0.0, 0.0, 0.0],
+        [0.0, 131558114200 / 32700410799, -68118460800 / 10900136933, 87487479700 / 32700410799],
+        [0.0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
+        [0.0, 127303824393 / 49829197408, -318862633887 / 49829197408, 701980252875 / 199316789632],
+        [0.0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
+        [0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
+    ]
+)
+
+STATUS_OK, STATUS_NONFINITE, STATUS_DIVERGED, STATUS_STEPSIZE, STATUS_MAXSTEPS = 0, 1, 2, 3, 4
+
+
+@_jit
+def _diverged(s, g):
+    for i in range(NS):
+        if not math.isfinite(s[i]):
+            return STATUS_NONFINITE
+    if abs(s[0]) > g[G_XMAX] or abs(s[1]) > g[G_THMAX] or abs(s[2]) > g[G_THMAX]:
+        return STATUS_DIVERGED
+    return STATUS_OK
+
+
+@_jit
+def integrate(s0, t_breaks, t_out, p, cv, g, c0, c2, c4, rtol, atol, max_steps, out):
+    """Integrate the loop from ``t_breaks[0]`` to ``t_breaks[-1]`` (restarting at each break).
+
+    ``out`` (len(t_out), NS) receives dense-output samples (pass a (0, NS) array to skip).
+    Returns ``(status, t_reached, s_final, n_rhs, n_steps)``.
+    """
+    s = s0.copy()
+    K = np.empty((7, NS))
+    tmp = np.empty(NS)
+    snew = np.empty(NS)
+    n_rhs = 0
+    n_steps = 0
+    k_out = 0
+    n_out = out.shape[0]
+    t = t_breaks[0]
+    status = _diverged(s, g)
+    if status != STATUS_OK:
+        return status, t, s, n_rhs, n_steps
+    while k_out < n_out and t_out[k_out] <= t:
+        out[k_out, :] = s
+        k_out += 1
+    for seg in range(t_breaks.size - 1):
+        t_end = t_breaks[seg + 1]
+        loop_rhs(t, s, K[0], p, cv, g, c0, c2, c4)
+        n_rhs += 1
+        # initial step (Hairer's heuristic, simplified)
+        d0 = 0.0
+        d1 = 0.0
+        for i in range(NS):
+            sc = atol + rtol * abs(s[i])
+            d0 += (s[i] / sc) ** 2
+            d1 += (K[0, i] / sc) ** 2
+        d0 = math.sqrt(d0 / NS)
+        d1 = math.sqrt(d1 / NS)
+        h = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+        h = min(h, t_end - t)
+        while t < t_end:
+            if n_steps >= max_steps:
+                return STATUS_MAXSTEPS, t, s, n_rhs, n_steps
+            if h < 1e-12 * max(1.0, abs(t)):
+                return STATUS_STEPSIZE, t, s, n_rhs, n_steps
+            last = False
+            if t + h >= t_end:
+                h = t_end - t
+                last = True
+            for st in range(1, 6):
+                for i in range(NS):
+                    acc = s[i]
+                    for j in range(st):
+                        acc += h * _A[st, j] * K[j, i]
+                    tmp[i] = acc
+                loop_rhs(t + _C[st] * h, tmp, K[st], p, cv, g, c0, c2, c4)
+            for i in range(NS):
+                acc = s[i]
+                for j in range(6):
+                    acc += h * _B[j] * K[j, i]
+                snew[i] = acc
+            loop_rhs(t + h, snew, K[6], p, cv, g, c0, c2, c4)
+            n_rhs += 6
+            err = 0.0
+            for i in range(NS):
+                e = 0.0
+                for j in range(7):
+                    e += _E[j] * K[j, i]
+                sc = atol + rtol * max(abs(s[i]), abs(snew[i]))
+                err += (h * e / sc) ** 2
+            err = math.sqrt(err / NS)
+            if not math.isfinite(err):
+                err = 1e10
+            if err <= 1.0:
+                t_new = t_end if last else t + h
+                # dense output for the samples in (t, t_new]
+                while k_out < n_out and t_out[k_out] <= t_new:
+                    th = (t_out[k_out] - t) / h
+                    for i in range(NS):
+                        acc = 0.0
+                        for j in range(7):
+                            q = 0.0
+                            pw = 1.0
+                            for m in range(4):
+                                pw *= th
+                                q += _P[j, m] * pw
+                            acc += K[j, i] * q
+                        out[k_out, i] = s[i] + h * acc
+                    k_out += 1
+                t = t_new
+                for i in range(NS):
+                    s[i] = snew[i]
+                    K[0, i] = K[6, i]
+                n_steps += 1
+                status = _diverged(s, g)
+                if status != STATUS_OK:
+                    return status, t, s, n_rhs, n_steps
+                fac = 5.0 if err == 0.0 else min(5.0, max(0.2, 0.9 * err ** (-0.2)))
+                h *= fac
+            else:
+                h *= max(0.2, 0.9 * err ** (-0.2))
+    return STATUS_OK, t, s, n_rhs, n_steps
+
+
+@numba.njit(cache=True, parallel=True)
+def integrate_batch(
+    S0,
+    t_breaks,
+    t_out,
+    P,
+    CV,
+    g,
+    c0,
+    c2,
+    c4,
+    rtol,
+    atol,
+    max_steps,
+    OUT,
+    status,
+    t_reached,
+    S_final,
+    n_rhs,
+):
+    """Run ``integrate`` for every row of ``P``/``CV`` in parallel (``prange``)."""
+    for b in numba.prange(P.shape[0]):
+        st, tr, sf, nr, _ = integrate(
+            S0[b], t_breaks, t_out, P[b], CV[b], g, c0, c2, c4, rtol, atol, max_steps, OUT[b]
+        )
+        status[b] = st
+        t_reached[b] = tr
+        S_final[b, :] = sf
+        n_rhs[b] = nr

@@ -1,0 +1,227 @@
+"""Scenario: every setting of one closed-loop crane experiment (SPEC section 2), with TOML I/O.
+
+Defaults are SPEC's: y1 loop n = 2 with (wn, zeta, eps) = (4, 1, 0.2), y2 loop n = 4 with
+(12, 1.5, 0.3); Bezier references from rest at q = 0 to the rest pose with end effector
+(2.5, 2.5) m over t0 = 1 s .. tf = 6 s, simulated to T = 12 s; disturbances added to the
+motor voltages; Table I crane with its DC motors (inductance neglected).
+
+A TOML file sets any subset (unknown keys are errors that name the field)::
+
+    eps_on = "observer"        # or "controller"
+    disturbance = "voltage"    # "force" | "none"
+    beta_scale = 1.0
+    t0 = 1.0
+    tf = 6.0
+    T = 12.0
+    target = [2.5, 2.5]
+    with_motors = true
+    motor_inductance = false
+
+    [y1]                       # channel of the flat output y1 (n = 2, input E2)
+    wn = 4.0
+    zeta = 1.0
+    eps = 0.2
+
+    [y2]                       # y2 (n = 4, input E1)
+    wn = 12.0
+    zeta = 1.5
+    eps = 0.3
+
+    [crane]                    # any CraneParams field, e.g. m2 = 60.0
+    [solver]
+    rtol = 1e-9
+    atol = 1e-9
+    output_dt = 0.01
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import asdict, dataclass, field, fields, replace
+
+from ..design import tuning_from_bandwidth
+from ..plants import PARAM_NAMES, CraneParams
+
+__all__ = ["ChannelTuning", "Scenario", "SolverSettings", "load_scenario"]
+
+DISTURBANCE_MODES = ("voltage", "force", "none")
+
+
+@dataclass(frozen=True)
+class ChannelTuning:
+    """``(wn [rad/s], zeta, eps)`` of one loop (eq 32-33 / SPEC section 1)."""
+
+    wn: float
+    zeta: float
+    eps: float
+
+    def tuning(self, n: int, eps_on: str):
+        """The :class:`~dobadrc.design.Tuning` of order ``n``."""
+        return tuning_from_bandwidth(n, self.wn, self.zeta, self.eps, eps_on)
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    """Integrator tolerances and the sampling of recorded time series [s]."""
+
+    rtol: float = 1e-9
+    atol: float = 1e-9
+    output_dt: float = 0.01
+    max_steps: int = 2_000_000
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One closed-loop experiment on the crane; see the module docstring for every field.
+
+    ``beta_scale`` multiplies the controllers' input gains everywhere they appear
+    (feedforward, observers, control laws, DO; eq 35) while the plant is unchanged.
+    ``crane`` is the simulated plant; ``nominal`` is the model the controllers are designed
+    from (flat outputs, gains, targets); by default both are Table I.
+    """
+
+    y1: ChannelTuning = ChannelTuning(4.0, 1.0, 0.2)
+    y2: ChannelTuning = ChannelTuning(12.0, 1.5, 0.3)
+    eps_on: str = "observer"
+    disturbance: str = "voltage"
+    beta_scale: float = 1.0
+    t0: float = 1.0
+    tf: float = 6.0
+    T: float = 12.0
+    target: tuple = (2.5, 2.5)
+    with_motors: bool = True
+    motor_inductance: bool = False
+    crane: CraneParams = field(default_factory=CraneParams)
+    nominal: CraneParams = field(default_factory=CraneParams)
+    solver: SolverSettings = SolverSettings()
+
+    def __post_init__(self):
+        _check_choice("eps_on", self.eps_on, ("observer", "controller"))
+        _check_choice("disturbance", self.disturbance, DISTURBANCE_MODES)
+        _check_number("beta_scale", self.beta_scale, positive=True)
+        for name in ("t0", "tf", "T"):
+            _check_number(name, getattr(self, name))
+        if not 0.0 <= self.t0 < self.tf <= self.T:
+            raise ValueError(
+                f"scenario fields t0, tf, T: need 0 <= t0 < tf <= T "
+                f"(got {self.t0}, {self.tf}, {self.T})"
+            )
+        if len(self.target) != 2:
+            raise ValueError("scenario field target: need two numbers [X, Y] in m")
+        for v in self.target:
+            _check_number("target", v)
+        object.__setattr__(self, "target", tuple(float(v) for v in self.target))
+        for name in ("with_motors", "motor_inductance"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"scenario field {name}: must be true or false")
+        for ch in ("y1", "y2"):
+            t = getattr(self, ch)
+            n = 2 if ch == "y1" else 4
+            try:
+                t.tuning(n, self.eps_on)
+            except ValueError as exc:
+                raise ValueError(f"scenario field {ch}: {exc}") from None
+        s = self.solver
+        _check_number("solver.rtol", s.rtol, positive=True)
+        _check_number("solver.atol", s.atol, positive=True)
+        _check_number("solver.output_dt", s.output_dt, positive=True)
+
+    @property
+    def motor_model(self) -> int:
+        """0: force/torque inputs; 1: DC motors with L ~ 0 (eq 27); 2: with inductance (eq 26)."""
+        if not self.with_motors:
+            return 0
+        return 2 if self.motor_inductance else 1
+
+    def replace(self, **changes) -> Scenario:
+        """A copy with some fields changed (validated again)."""
+        return replace(self, **changes)
+
+    def to_dict(self) -> dict:
+        """All settings as a JSON/TOML-ready dict (``crane`` lists only changed parameters)."""
+        d = asdict(self)
+        default = CraneParams().as_dict()
+        d["crane"] = {k: v for k, v in d["crane"].items() if v != default[k]}
+        d["nominal"] = {k: v for k, v in d["nominal"].items() if v != default[k]}
+        d["target"] = list(self.target)
+        return d
+
+
+def _check_choice(name, value, choices):
+    if value not in choices:
+        raise ValueError(
+            f"scenario field {name}: must be one of {', '.join(choices)} (got {value!r})"
+        )
+
+
+def _check_number(name, value, positive=False):
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ValueError(f"scenario field {name}: must be a finite number (got {value!r})")
+    if positive and value <= 0:
+        raise ValueError(f"scenario field {name}: must be > 0 (got {value!r})")
+
+
+_TOP = {f.name for f in fields(Scenario)} - {"crane", "nominal", "solver", "y1", "y2"}
+
+
+def scenario_from_dict(data: dict, base: Scenario | None = None) -> Scenario:
+    """Build a scenario from a (TOML-shaped) dict, naming any bad or unknown field."""
+    base = base or Scenario()
+    if not isinstance(data, dict):
+        raise ValueError("scenario must be a table of settings")
+    changes = {}
+    for key, value in data.items():
+        if key in ("y1", "y2"):
+            changes[key] = _sub(key, value, ChannelTuning, asdict(getattr(base, key)))
+        elif key == "solver":
+            changes[key] = _sub(key, value, SolverSettings, asdict(base.solver))
+        elif key in ("crane", "nominal"):
+            if not isinstance(value, dict):
+                raise ValueError(f"scenario field {key}: must be a table of crane parameters")
+            unknown = set(value) - set(PARAM_NAMES)
+            if unknown:
+                raise ValueError(
+                    f"scenario field {key}.{sorted(unknown)[0]}: unknown crane "
+                    f"parameter (known: {', '.join(PARAM_NAMES)})"
+                )
+            try:
+                changes[key] = getattr(base, key).replace(**value)
+            except ValueError as exc:
+                raise ValueError(f"scenario field {key}: {exc}") from None
+        elif key in _TOP:
+            changes[key] = tuple(value) if key == "target" and isinstance(value, list) else value
+        else:
+            raise ValueError(
+                f"scenario field {key}: unknown setting "
+                f"(known: {', '.join(sorted(_TOP | {'y1', 'y2', 'crane', 'nominal', 'solver'}))})"
+            )
+    return replace(base, **changes)
+
+
+def _sub(key, value, cls, defaults):
+    if not isinstance(value, dict):
+        raise ValueError(f"scenario field {key}: must be a table")
+    names = {f.name for f in fields(cls)}
+    for k, v in value.items():
+        if k not in names:
+            raise ValueError(
+                f"scenario field {key}.{k}: unknown (known: {', '.join(sorted(names))})"
+            )
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise ValueError(f"scenario field {key}.{k}: must be a finite number (got {v!r})")
+    return cls(**{**defaults, **value})
+
+
+def load_scenario(path: str) -> Scenario:
+    """Read a scenario TOML file (see module docstring); errors name the field or the line."""
+    try:
+        with open(path, "rb") as fh:
+            data = tomllib.load(fh)
+    except FileNotFoundError:
+        raise ValueError(f"config file {path} not found") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"config file {path} is not valid TOML: {exc}") from None
+    except OSError as exc:
+        raise ValueError(f"cannot read config file {path}: {exc.strerror}") from None
+    return scenario_from_dict(data)
