@@ -212,6 +212,197 @@ def _run_crane_plot(args):
     return 0
 
 
+# ---------------------------------------------------------------------------------- reproduce
+def _scenario_from_args(args):
+    from .simulation import Scenario, load_scenario
+
+    sc = load_scenario(args.config) if args.config else Scenario()
+    changes = {}
+    if getattr(args, "disturbance", None):
+        changes["disturbance"] = args.disturbance
+    if getattr(args, "eps_on", None):
+        changes["eps_on"] = args.eps_on
+    return sc.replace(**changes) if changes else sc
+
+
+def _add_reproduce(sub):
+    p = sub.add_parser("reproduce", help="the paper's experiment: Fig. 2, 4, 5, ISE table")
+    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--config", help="scenario TOML file (defaults: SPEC section 2)")
+    p.add_argument("--disturbance", choices=("voltage", "force", "none"))
+    p.add_argument("--eps-on", choices=("observer", "controller"))
+    p.add_argument("--no-sweep", action="store_true", help="skip the beta robustness sweep")
+    p.add_argument("--sweep-points", type=int, default=21, help="beta scales in [0.5, 1.5]")
+    p.add_argument("--engine", choices=("fast", "reference"), default="fast")
+    p.set_defaults(func=_run_reproduce)
+
+
+def _run_reproduce(args):
+    from .experiments import reproduce
+
+    if args.sweep_points < 1:
+        raise UsageError("--sweep-points must be >= 1")
+    sc = _scenario_from_args(args)
+    summary = reproduce(
+        args.out,
+        sc,
+        sweep=not args.no_sweep,
+        sweep_points=args.sweep_points,
+        engine=args.engine,
+        log=lambda m: print(m, file=sys.stderr),
+    )
+    nom = summary["nominal"]
+    print(f"{'scheme':<12s}{'ISE_y1':>14s}{'ISE_y2':>14s}  stable  reached target")
+    for s in ("roeso_adrc", "dob_adrc"):
+        r = nom[s]
+        print(
+            f"{s:<12s}{r['ISE_y1']:14.6g}{r['ISE_y2']:14.6g}  {str(r['stable']):6s}  "
+            f"{r['reached_target']}"
+        )
+    print(
+        f"ISE converged to {summary['convergence']['max_relative_ISE_change']:.1e} relative; "
+        f"{len(summary['sweep'])} sweep runs, "
+        f"{sum(r['stable'] for r in summary['sweep'])} stable; "
+        f"wrote {args.out}/ in {summary['elapsed_s']:.1f} s"
+    )
+    return 0
+
+
+# -------------------------------------------------------------------------------------- sweep
+def _add_sweep(sub):
+    p = sub.add_parser("sweep", help="grids and Monte Carlo over beta scale and crane parameters")
+    p.add_argument(
+        "--scheme",
+        default="roeso_adrc,dob_adrc",
+        help="comma-separated schemes (roeso_adrc, dob_adrc)",
+    )
+    p.add_argument("--beta-scales", default="0.5:1.5:21", help="START:STOP:NUM or a number")
+    p.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="NAME=START:STOP:NUM",
+        help="grid over a crane parameter (repeatable)",
+    )
+    p.add_argument("--monte-carlo", type=int, metavar="N", help="N random cranes")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument(
+        "--spread",
+        type=float,
+        default=0.1,
+        help="Monte Carlo: each parameter times 1 + spread*U(-1, 1)",
+    )
+    p.add_argument("--mc-params", help="comma-separated parameters to perturb (default: all but g)")
+    p.add_argument("--workers", type=int, help="threads (default: all cores)")
+    p.add_argument("--engine", choices=("fast", "reference"), default="fast")
+    p.add_argument("--config", help="scenario TOML file")
+    p.add_argument("--out", default="sweep_out", help="output folder (sweep.csv, summary.json)")
+    p.set_defaults(func=_run_sweep)
+
+
+def _run_sweep(args):
+    import json
+    import os
+
+    import numpy as np
+
+    from .design import SCHEMES
+    from .simulation import grid_points, monte_carlo_points, run_sweep
+    from .simulation.sweep import parse_range
+
+    schemes = [s.strip() for s in args.scheme.split(",") if s.strip()]
+    for s in schemes:
+        if s not in SCHEMES:
+            raise UsageError(f"--scheme: unknown scheme {s!r} (known: {', '.join(SCHEMES)})")
+    betas = parse_range(args.beta_scales, "--beta-scales")
+    if np.any(betas <= 0):
+        raise UsageError("--beta-scales must be > 0")
+    if args.workers is not None and args.workers < 1:
+        raise UsageError("--workers must be >= 1")
+    params = {}
+    for item in args.param:
+        if "=" not in item:
+            raise UsageError(f"--param must be NAME=START:STOP:NUM (got {item!r})")
+        name, rng = item.split("=", 1)
+        params[name.strip()] = parse_range(rng, f"--param {name}")
+    sc = _scenario_from_args(args)
+    if args.monte_carlo is not None:
+        if params:
+            raise UsageError("--param and --monte-carlo cannot be combined")
+        names = args.mc_params.split(",") if args.mc_params else None
+        pts = monte_carlo_points(
+            schemes, betas, args.monte_carlo, args.seed, args.spread, names, sc.crane
+        )
+    else:
+        pts = grid_points(schemes, betas, params)
+    try:
+        os.makedirs(args.out, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f"cannot create output folder {args.out}: {exc.strerror}") from None
+    if not os.access(args.out, os.W_OK):
+        raise UsageError(f"output folder {args.out} is not writable")
+    import time
+
+    t0 = time.perf_counter()
+    rows = run_sweep(
+        sc,
+        pts,
+        engine=args.engine,
+        workers=args.workers,
+        csv_path=os.path.join(args.out, "sweep.csv"),
+    )
+    elapsed = time.perf_counter() - t0
+    summary = {
+        "scenario": sc.to_dict(),
+        "runs": len(rows),
+        "elapsed_s": elapsed,
+        "engine": args.engine,
+        "per_scheme": {},
+    }
+    for s in schemes:
+        r = [row for row in rows if row["scheme"] == s]
+        ok = [row for row in r if row["stable"]]
+        entry = {"runs": len(r), "stable": len(ok)}
+        for key in ("ISE_y1", "ISE_y2"):
+            v = np.array([row[key] for row in ok], dtype=float)
+            if v.size:
+                entry[key] = {
+                    "median": float(np.median(v)),
+                    "min": float(v.min()),
+                    "max": float(v.max()),
+                    "p95": float(np.percentile(v, 95)),
+                }
+        summary["per_scheme"][s] = entry
+        print(
+            f"{s}: {len(ok)}/{len(r)} stable"
+            + (
+                f", median ISE_y1 {entry['ISE_y1']['median']:.4g}, "
+                f"ISE_y2 {entry['ISE_y2']['median']:.4g}"
+                if ok
+                else ""
+            )
+        )
+    _write_text(os.path.join(args.out, "summary.json"), json.dumps(json_safe(summary), indent=2))
+    print(
+        f"{len(rows)} runs in {elapsed:.2f} s ({len(rows) / elapsed:.0f} runs/s); "
+        f"wrote {args.out}/sweep.csv"
+    )
+    return 0
+
+
+def json_safe(obj):
+    """Replace non-finite floats by None (strict JSON), recursively."""
+    import math
+
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: json_safe(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [json_safe(v) for v in obj]
+    return obj
+
+
 # ------------------------------------------------------------------------------------ helpers
 def _csv_text(columns, rows) -> str:
     lines = [",".join(columns)]
@@ -255,7 +446,7 @@ def _save_figure(fig, path: str) -> None:
 
 
 # --------------------------------------------------------------------------------------- main
-_COMMANDS = [_add_bode, _add_crane]
+_COMMANDS = [_add_bode, _add_crane, _add_reproduce, _add_sweep]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -78,6 +78,42 @@ def _pack(cv, lin, offs, nmax):
     cv[d_off] = lin.D[iu, 0]
 
 
+def _globals(sc: Scenario) -> np.ndarray:
+    """The kernel's global vector: timing, disturbance, motor model, divergence bounds."""
+    g = np.zeros(K.NG)
+    g[K.G_T0], g[K.G_TF] = sc.t0, sc.tf
+    g[K.G_INJECT] = K.INJECT_FORCE if sc.disturbance == "force" else K.INJECT_VOLTAGE
+    g[K.G_MOTORS] = sc.motor_model
+    g[K.G_XMAX], g[K.G_THMAX] = 100.0, np.pi
+    if sc.disturbance == "none":
+        g[K.G_DIST] = K.DIST_NONE
+    elif sc.waveform == "spec":
+        # SPEC section 2: xi_ex1 = 10 w(t) + 5 [t >= 5], xi_ex2 = w(t) + 0.5 [t >= 5]
+        g[K.G_DIST] = K.DIST_SPEC
+        g[K.G_AMP1], g[K.G_STEP1], g[K.G_AMP2], g[K.G_STEP2] = 10.0, 5.0, 1.0, 0.5
+        g[K.G_TSTEP] = 5.0
+    elif sc.waveform == "sine":
+        g[K.G_DIST] = K.DIST_SINE
+        g[K.G_AMP1], g[K.G_AMP2] = sc.sine_amplitude
+        g[K.G_OMEGA] = sc.sine_omega
+    else:
+        n = int(np.ceil(sc.T / sc.table_dt)) + 1
+        tt = np.arange(n) * sc.table_dt
+        try:
+            xi = np.asarray(sc.disturbance_function(tt), dtype=float)
+        except Exception as exc:  # a user function: report, do not hide
+            raise ValueError(f"disturbance_function failed on an array of times: {exc}") from exc
+        if xi.shape != (2, n) or not np.all(np.isfinite(xi)):
+            raise ValueError(
+                f"disturbance_function(t) must return finite (xi1, xi2) arrays of "
+                f"shape (2, {n}) for t of shape ({n},); got shape {xi.shape}"
+            )
+        g[K.G_DIST] = K.DIST_TABLE
+        g[K.G_TAB_DT], g[K.G_TAB_N] = sc.table_dt, n
+        g = np.concatenate([g, xi[0], xi[1]])
+    return g
+
+
 def build_run(scenario: Scenario, scheme: str, crane=None) -> RunSetup:
     """Kernel arrays for ``scheme`` (``"roeso_adrc"`` or ``"dob_adrc"``) on ``scenario``.
 
@@ -109,19 +145,11 @@ def build_run(scenario: Scenario, scheme: str, crane=None) -> RunSetup:
     q_f = rest_pose(nominal, *sc.target)
     y_f = (float(r1 @ q_f), float(r3 @ q_f))
     cv[K.CV_Y1I], cv[K.CV_Y1F], cv[K.CV_Y2I], cv[K.CV_Y2F] = 0.0, y_f[0], 0.0, y_f[1]
-    g = np.zeros(K.NG)
-    g[K.G_T0], g[K.G_TF] = sc.t0, sc.tf
-    g[K.G_DIST] = {"none": K.DIST_NONE, "voltage": K.DIST_VOLTAGE, "force": K.DIST_FORCE}[
-        sc.disturbance
-    ]
-    # SPEC section 2: xi_ex1 = 10 w(t) + 5 [t >= 5], xi_ex2 = w(t) + 0.5 [t >= 5]
-    g[K.G_AMP1], g[K.G_STEP1], g[K.G_AMP2], g[K.G_STEP2], g[K.G_TSTEP] = 10.0, 5.0, 1.0, 0.5, 5.0
-    g[K.G_MOTORS] = motors
-    g[K.G_XMAX], g[K.G_THMAX] = 100.0, np.pi
+    g = _globals(sc)
     c = bezier_psi_coefficients(4)
     psi = (c, np.polyder(c, 2), np.polyder(c, 4))
     breaks = {0.0, sc.t0, sc.tf, sc.T}
-    if sc.disturbance != "none" and g[K.G_TSTEP] < sc.T:
+    if g[K.G_DIST] == K.DIST_SPEC and g[K.G_TSTEP] < sc.T:
         breaks.add(float(g[K.G_TSTEP]))
     dt = sc.solver.output_dt
     t_out = np.arange(0.0, sc.T + 0.5 * dt, dt)

@@ -47,9 +47,11 @@ CV_Y1I, CV_Y1F, CV_Y2I, CV_Y2F = CV_R3 + 3, CV_R3 + 4, CV_R3 + 5, CV_R3 + 6
 NCV = CV_Y2F + 1
 
 G_T0, G_TF, G_DIST, G_AMP1, G_STEP1, G_AMP2, G_STEP2, G_TSTEP, G_MOTORS = range(9)
-G_XMAX, G_THMAX = 9, 10
-NG = 11
-DIST_NONE, DIST_VOLTAGE, DIST_FORCE = 0, 1, 2
+G_XMAX, G_THMAX, G_INJECT, G_OMEGA, G_TAB_DT, G_TAB_N = range(9, 15)
+NG = 15  # a disturbance table (xi1 samples, then xi2 samples) may follow at g[NG:]
+# waveform (g[G_DIST]) and injection point (g[G_INJECT])
+DIST_NONE, DIST_SPEC, DIST_SINE, DIST_TABLE = 0, 1, 2, 3
+INJECT_VOLTAGE, INJECT_FORCE = 0, 1
 
 _jit = numba.njit(cache=True, fastmath=False, error_model="numpy")
 _acc = _jit(crane_accelerations)
@@ -67,9 +69,44 @@ def horner(c, x):
 
 @_jit
 def disturbance(t, g):
-    """Exogenous disturbances ``(xi_ex1, xi_ex2)`` of SPEC section 2 at time ``t`` [s]."""
-    if g[G_DIST] == DIST_NONE:
+    """Exogenous disturbances ``(xi_ex1, xi_ex2)`` at time ``t`` [s].
+
+    SPEC section 2 waveform, a sine ``(A1, A2) sin(omega t)``, or a uniformly sampled table
+    (cubic Catmull-Rom interpolation, constant beyond its ends).
+    """
+    mode = g[G_DIST]
+    if mode == DIST_NONE:
         return 0.0, 0.0
+    if mode == DIST_SINE:
+        w = math.sin(g[G_OMEGA] * t)
+        return g[G_AMP1] * w, g[G_AMP2] * w
+    if mode == DIST_TABLE:
+        n = int(g[G_TAB_N])
+        x = t / g[G_TAB_DT]
+        i = int(math.floor(x))
+        if i < 0:
+            i, x = 0, 0.0
+        if i > n - 2:
+            i, x = n - 2, n - 1.0
+        u = x - i
+        out1 = 0.0
+        out2 = 0.0
+        for ch in range(2):
+            base = NG + ch * n
+            p0 = g[base + max(i - 1, 0)]
+            p1 = g[base + i]
+            p2 = g[base + i + 1]
+            p3 = g[base + min(i + 2, n - 1)]
+            v = p1 + 0.5 * u * (
+                p2
+                - p0
+                + u * (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3 + u * (3.0 * (p1 - p2) + p3 - p0))
+            )
+            if ch == 0:
+                out1 = v
+            else:
+                out2 = v
+        return out1, out2
     w = math.exp(-(math.sin(0.2 * t) ** 2)) * math.sin(4.0 * t) * math.cos(t)
     step = 1.0 if t >= g[G_TSTEP] else 0.0
     return g[G_AMP1] * w + g[G_STEP1] * step, g[G_AMP2] * w + g[G_STEP2] * step
@@ -117,7 +154,7 @@ def loop_signals(t, s, p, cv, g, c0, c2, c4):
     E1 = cv[CV_FF2] * y2s4 + u2
     xi1, xi2 = disturbance(t, g)
     F_ext, tau_ext = 0.0, 0.0
-    if g[G_DIST] == DIST_FORCE or g[G_MOTORS] == 0:
+    if g[G_INJECT] == INJECT_FORCE or g[G_MOTORS] == 0:
         F_ext, tau_ext = xi1, xi2
         if g[G_MOTORS] == 0:  # no motors: the commands are the force and torque themselves
             F_ext += E2

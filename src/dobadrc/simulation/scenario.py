@@ -16,6 +16,9 @@ A TOML file sets any subset (unknown keys are errors that name the field)::
     target = [2.5, 2.5]
     with_motors = true
     motor_inductance = false
+    waveform = "spec"          # "sine": sine_amplitude * sin(sine_omega t); "function" (API)
+    sine_amplitude = [1.0, 0.1]
+    sine_omega = 1.0
 
     [y1]                       # channel of the flat output y1 (n = 2, input E2)
     wn = 4.0
@@ -46,6 +49,7 @@ from ..plants import PARAM_NAMES, CraneParams
 __all__ = ["ChannelTuning", "Scenario", "SolverSettings", "load_scenario"]
 
 DISTURBANCE_MODES = ("voltage", "force", "none")
+WAVEFORMS = ("spec", "sine", "function")
 
 
 @dataclass(frozen=True)
@@ -79,6 +83,11 @@ class Scenario:
     (feedforward, observers, control laws, DO; eq 35) while the plant is unchanged.
     ``crane`` is the simulated plant; ``nominal`` is the model the controllers are designed
     from (flat outputs, gains, targets); by default both are Table I.
+    ``disturbance`` is where the disturbance enters (motor voltages, generalised forces, or
+    nowhere); ``waveform`` is what it is: SPEC's ``xi_ex1, xi_ex2`` (``"spec"``),
+    ``sine_amplitude * sin(sine_omega t)`` (``"sine"``), or ``disturbance_function(t) ->
+    (xi1, xi2)`` (``"function"``, vectorised in t; tabulated every ``table_dt`` s and
+    interpolated by cubic Catmull-Rom splines so that the compiled engine can use it).
     """
 
     y1: ChannelTuning = ChannelTuning(4.0, 1.0, 0.2)
@@ -95,17 +104,34 @@ class Scenario:
     crane: CraneParams = field(default_factory=CraneParams)
     nominal: CraneParams = field(default_factory=CraneParams)
     solver: SolverSettings = SolverSettings()
+    waveform: str = "spec"
+    sine_amplitude: tuple = (1.0, 0.1)
+    sine_omega: float = 1.0
+    disturbance_function: object = field(default=None, compare=False)
+    table_dt: float = 1e-3
 
     def __post_init__(self):
         _check_choice("eps_on", self.eps_on, ("observer", "controller"))
         _check_choice("disturbance", self.disturbance, DISTURBANCE_MODES)
+        _check_choice("waveform", self.waveform, WAVEFORMS)
+        if self.waveform == "function" and not callable(self.disturbance_function):
+            raise ValueError(
+                "scenario field disturbance_function: waveform 'function' needs a "
+                "callable t -> (xi1, xi2)"
+            )
+        if len(self.sine_amplitude) != 2:
+            raise ValueError("scenario field sine_amplitude: need two numbers [A1, A2]")
+        for v in self.sine_amplitude:
+            _check_number("sine_amplitude", v)
+        object.__setattr__(self, "sine_amplitude", tuple(float(v) for v in self.sine_amplitude))
+        _check_number("sine_omega", self.sine_omega, positive=True)
+        _check_number("table_dt", self.table_dt, positive=True)
         _check_number("beta_scale", self.beta_scale, positive=True)
         for name in ("t0", "tf", "T"):
             _check_number(name, getattr(self, name))
         if not 0.0 <= self.t0 < self.tf <= self.T:
             raise ValueError(
-                f"scenario fields t0, tf, T: need 0 <= t0 < tf <= T "
-                f"(got {self.t0}, {self.tf}, {self.T})"
+                f"scenario field T: need 0 <= t0 < tf <= T (got {self.t0}, {self.tf}, {self.T})"
             )
         if len(self.target) != 2:
             raise ValueError("scenario field target: need two numbers [X, Y] in m")
@@ -145,6 +171,10 @@ class Scenario:
         d["crane"] = {k: v for k, v in d["crane"].items() if v != default[k]}
         d["nominal"] = {k: v for k, v in d["nominal"].items() if v != default[k]}
         d["target"] = list(self.target)
+        d["sine_amplitude"] = list(self.sine_amplitude)
+        fn = d.pop("disturbance_function")
+        if fn is not None:
+            d["disturbance_function"] = getattr(fn, "__name__", repr(fn))
         return d
 
 
@@ -162,7 +192,14 @@ def _check_number(name, value, positive=False):
         raise ValueError(f"scenario field {name}: must be > 0 (got {value!r})")
 
 
-_TOP = {f.name for f in fields(Scenario)} - {"crane", "nominal", "solver", "y1", "y2"}
+_TOP = {f.name for f in fields(Scenario)} - {
+    "crane",
+    "nominal",
+    "solver",
+    "y1",
+    "y2",
+    "disturbance_function",
+}
 
 
 def scenario_from_dict(data: dict, base: Scenario | None = None) -> Scenario:
@@ -190,7 +227,8 @@ def scenario_from_dict(data: dict, base: Scenario | None = None) -> Scenario:
             except ValueError as exc:
                 raise ValueError(f"scenario field {key}: {exc}") from None
         elif key in _TOP:
-            changes[key] = tuple(value) if key == "target" and isinstance(value, list) else value
+            listy = key in ("target", "sine_amplitude") and isinstance(value, list)
+            changes[key] = tuple(value) if listy else value
         else:
             raise ValueError(
                 f"scenario field {key}: unknown setting "

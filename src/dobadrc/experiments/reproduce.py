@@ -1,0 +1,293 @@
+"""The paper's experiment (section III, Fig. 2, 4, 5, eq 34-35) from one call.
+
+:func:`reproduce` runs both schemes on the default (or given) scenario, checks that the ISEs
+are converged, runs the beta robustness sweep, and writes into ``out_dir``::
+
+    summary.json        settings, nominal results, sweep rows (written last: marks completion)
+    fig2_bode.png       sensitivity functions (n = 4, wn = 1, zeta = 1, eps = 0.1, 0.2, 0.5)
+    fig4_tracking.png   outputs with references, tracking errors and voltages, both schemes
+    fig5_robustness.png ISE against beta scale, both outputs, both schemes
+    sweep.csv           one row per sweep run
+    report.md           the ISE table and the figures, readable on its own
+
+Files are first written under a hidden temporary folder inside ``out_dir`` and moved into
+place at the end, ``summary.json`` last, so an interrupted run leaves nothing that looks
+complete.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+import time
+
+import numpy as np
+
+from ..simulation import Scenario, grid_points, run_sweep, simulate
+from ..simulation.plotting import plot_tracking
+
+__all__ = ["reproduce", "SCHEME_LABELS"]
+
+SCHEME_LABELS = {"roeso_adrc": "ROESO-ADRC", "dob_adrc": "DOB+ADRC"}
+SCHEMES = ("roeso_adrc", "dob_adrc")
+
+
+def _prepare_dir(out_dir: str) -> str:
+    try:
+        os.makedirs(out_dir, exist_ok=True)
+        return tempfile.mkdtemp(prefix=".partial-", dir=out_dir)
+    except OSError as exc:
+        raise ValueError(f"cannot write to output folder {out_dir}: {exc.strerror}") from None
+
+
+def _savefig(fig, path):
+    import matplotlib.pyplot as plt
+
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_robustness(rows, title="Fig. 5: ISE against the controllers' beta scale"):
+    """ISE_y1 and ISE_y2 against beta scale for each scheme; unstable runs marked x."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
+    for scheme, color in zip(SCHEMES, ("tab:blue", "tab:red"), strict=True):
+        r = [row for row in rows if row["scheme"] == scheme]
+        if not r:
+            continue
+        b = np.array([row["beta_scale"] for row in r])
+        ok = np.array([row["stable"] for row in r])
+        for ax, key in zip(axes, ("ISE_y1", "ISE_y2"), strict=True):
+            v = np.array([row[key] for row in r], dtype=float)
+            ax.semilogy(b[ok], v[ok], "o-", color=color, ms=4, label=SCHEME_LABELS[scheme])
+            if np.any(~ok):
+                ax.semilogy(
+                    b[~ok],
+                    np.where(np.isfinite(v[~ok]) & (v[~ok] > 0), v[~ok], 1.0),
+                    "x",
+                    color=color,
+                    ms=9,
+                    label=f"{SCHEME_LABELS[scheme]}: unstable",
+                )
+    for ax, key in zip(axes, ("ISE_y1", "ISE_y2"), strict=True):
+        ax.axvline(1.0, color="k", lw=0.8, alpha=0.5)
+        ax.set_xlabel("beta scale s (controller beta = s * nominal)")
+        ax.set_ylabel(key)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def _convergence(scenario, schemes, nominal):
+    """Relative ISE change when the tolerances are tightened 100x (reference integrator too)."""
+    worst = 0.0
+    details = {}
+    for scheme in schemes:
+        tight = simulate(
+            scenario,
+            scheme,
+            "fast",
+            record=False,
+            rtol=scenario.solver.rtol / 100,
+            atol=scenario.solver.atol / 100,
+        )
+        d = {}
+        for key in ("ISE_y1", "ISE_y2"):
+            a, b = getattr(nominal[scheme], key), getattr(tight, key)
+            d[key] = abs(a - b) / abs(b) if b else float("nan")
+            worst = max(worst, d[key])
+        details[scheme] = d
+    return worst, details
+
+
+def reproduce(
+    out_dir: str,
+    scenario: Scenario | None = None,
+    sweep: bool = True,
+    sweep_points: int = 21,
+    engine: str = "fast",
+    progress: bool = True,
+    log=print,
+) -> dict:
+    """Run the paper's experiment and write its figures and tables into ``out_dir``.
+
+    Parameters
+    ----------
+    out_dir : str
+        Output folder (created if needed).
+    scenario : Scenario, optional
+        Defaults to SPEC's.
+    sweep : bool
+        Run the beta robustness sweep (eq 35).
+    sweep_points : int
+        Number of beta scales in [0.5, 1.5] (SPEC: 21).
+    engine : {"fast", "reference"}
+    progress : bool
+        Progress bar on stderr for the sweep.
+    log : callable
+        Receives one-line progress messages.
+
+    Returns
+    -------
+    dict
+        The content of ``summary.json``.
+    """
+    from ..analysis import fig2
+
+    scenario = scenario or Scenario()
+    if int(sweep_points) != sweep_points or sweep_points < 1:
+        raise ValueError(f"sweep points must be an integer >= 1 (got {sweep_points!r})")
+    t_start = time.perf_counter()
+    tmp = _prepare_dir(out_dir)
+    try:
+        nominal = {s: simulate(scenario, s, engine) for s in SCHEMES}
+        worst, conv = _convergence(scenario, SCHEMES, nominal)
+        log(f"nominal runs done; ISE converged to {worst:.1e} relative (tolerances 100x tighter)")
+        _savefig(fig2(), os.path.join(tmp, "fig2_bode.png"))
+        _savefig(
+            plot_tracking([nominal[s] for s in SCHEMES], [SCHEME_LABELS[s] for s in SCHEMES]),
+            os.path.join(tmp, "fig4_tracking.png"),
+        )
+        rows = []
+        if sweep:
+            pts = grid_points(SCHEMES, np.linspace(0.5, 1.5, int(sweep_points)))
+            rows = run_sweep(
+                scenario,
+                pts,
+                engine=engine,
+                progress=progress,
+                csv_path=os.path.join(tmp, "sweep.csv"),
+            )
+            _savefig(plot_robustness(rows), os.path.join(tmp, "fig5_robustness.png"))
+        summary = {
+            "scenario": scenario.to_dict(),
+            "nominal": {s: nominal[s].summary() for s in SCHEMES},
+            "convergence": {
+                "max_relative_ISE_change": worst,
+                "per_scheme": conv,
+                "check": "tolerances tightened 100x",
+            },
+            "sweep": [
+                {
+                    k: row[k]
+                    for k in (
+                        "scheme",
+                        "beta_scale",
+                        "ISE_y1",
+                        "ISE_y2",
+                        "stable",
+                        "reached_target",
+                        "status",
+                    )
+                }
+                for row in rows
+            ],
+            "elapsed_s": time.perf_counter() - t_start,
+        }
+        with open(os.path.join(tmp, "report.md"), "w") as fh:
+            fh.write(_report(summary))
+        with open(os.path.join(tmp, "summary.json"), "w") as fh:
+            json.dump(_json_safe(summary), fh, indent=2, allow_nan=False)
+        for name in (
+            "fig2_bode.png",
+            "fig4_tracking.png",
+            "fig5_robustness.png",
+            "sweep.csv",
+            "report.md",
+            "summary.json",
+        ):
+            src = os.path.join(tmp, name)
+            dst = os.path.join(out_dir, name)
+            if os.path.exists(src):
+                os.replace(src, dst)
+            elif os.path.exists(dst):
+                os.remove(dst)  # a stale file from an earlier run with a sweep
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return summary
+
+
+def _json_safe(obj):
+    """Non-finite floats become null so that summary.json is strict JSON."""
+    if isinstance(obj, float):
+        return obj if np.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _json_safe(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_json_safe(v) for v in obj]
+    return obj
+
+
+def _report(summary) -> str:
+    sc = summary["scenario"]
+    nom = summary["nominal"]
+    lines = [
+        "# DOB+ADRC vs ROESO-ADRC on the flexible moving crane",
+        "",
+        "Reproduction of section III of the paper with the settings of SPEC.md section 2: "
+        f"y1 loop (n = 2) wn = {sc['y1']['wn']}, zeta = {sc['y1']['zeta']}, eps = "
+        f"{sc['y1']['eps']}; y2 loop (n = 4) wn = {sc['y2']['wn']}, zeta = {sc['y2']['zeta']}, "
+        f"eps = {sc['y2']['eps']}; eps on the {sc['eps_on']}; disturbance mode "
+        f"`{sc['disturbance']}`; references from t0 = {sc['t0']} s to tf = {sc['tf']} s, "
+        f"horizon T = {sc['T']} s, target end effector {sc['target']} m.",
+        "",
+        "## ISE (eq 34)",
+        "",
+        "| scheme | ISE_y1 | ISE_y2 | stable | end effector error at T [m] "
+        "| peak E1 [V] | peak E2 [V] |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for s in SCHEMES:
+        r = nom[s]
+        lines.append(
+            f"| {SCHEME_LABELS[s]} | {r['ISE_y1']:.6g} | {r['ISE_y2']:.6g} | {r['stable']} | "
+            f"{r['end_effector_error_m']:.2e} | {r.get('peak_input_y2', float('nan')):.4g} | "
+            f"{r.get('peak_input_y1', float('nan')):.4g} |"
+        )
+    ratio1 = nom["roeso_adrc"]["ISE_y1"] / nom["dob_adrc"]["ISE_y1"]
+    ratio2 = nom["roeso_adrc"]["ISE_y2"] / nom["dob_adrc"]["ISE_y2"]
+    conv = summary["convergence"]["max_relative_ISE_change"]
+    lines += [
+        "",
+        f"DOB+ADRC lowers ISE_y1 by a factor {ratio1:.3g} and ISE_y2 by {ratio2:.3g}.",
+        f"The ISEs are converged to {conv:.1e} relative (change when the integrator "
+        "tolerances are tightened 100x).",
+        "",
+        "![Fig. 4](fig4_tracking.png)",
+        "",
+        "## Sensitivities (Fig. 2)",
+        "",
+        "![Fig. 2](fig2_bode.png)",
+        "",
+    ]
+    sweep = summary["sweep"]
+    if sweep:
+        n_st = sum(r["stable"] for r in sweep)
+        lines += [
+            "## Robustness to the input gain (eq 35, Fig. 5)",
+            "",
+            f"{len(sweep)} runs, {n_st} stable. The controllers' beta (feedforward, observers, "
+            "control laws, DO) is scaled by s; the plant is unchanged.",
+            "",
+            "| s | ROESO ISE_y1 | ROESO ISE_y2 | DOB ISE_y1 | DOB ISE_y2 |",
+            "| --- | --- | --- | --- | --- |",
+        ]
+        by = {(r["scheme"], round(r["beta_scale"], 12)): r for r in sweep}
+        for b in sorted({round(r["beta_scale"], 12) for r in sweep}):
+            cells = []
+            for s in SCHEMES:
+                r = by.get((s, b))
+                for key in ("ISE_y1", "ISE_y2"):
+                    if r is None:
+                        cells.append("-")
+                    else:
+                        cells.append(f"{r[key]:.4g}" + ("" if r["stable"] else " (unstable)"))
+            lines.append(f"| {b:.3g} | " + " | ".join(cells) + " |")
+        lines += ["", "![Fig. 5](fig5_robustness.png)", ""]
+    lines.append(f"Elapsed: {summary['elapsed_s']:.1f} s.")
+    return "\n".join(lines) + "\n"

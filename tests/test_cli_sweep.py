@@ -1,0 +1,88 @@
+"""`dobadrc sweep`: CSV columns, Monte Carlo, errors."""
+
+import csv
+import json
+
+import pytest
+
+from dobadrc.cli import main
+
+
+def test_grid_sweep_files(tmp_path, capsys):
+    out = tmp_path / "s"
+    assert (
+        main(
+            [
+                "sweep",
+                "--scheme",
+                "dob_adrc",
+                "--beta-scales",
+                "0.5:1.5:3",
+                "--param",
+                "m2=45:55:2",
+                "--out",
+                str(out),
+                "--workers",
+                "1",
+            ]
+        )
+        == 0
+    )
+    rows = list(csv.DictReader((out / "sweep.csv").open()))
+    assert len(rows) == 6
+    assert {"scheme", "beta_scale", "m2", "ISE_y1", "ISE_y2", "stable"} <= set(rows[0])
+    s = json.loads((out / "summary.json").read_text())
+    assert s["runs"] == 6 and s["per_scheme"]["dob_adrc"]["runs"] == 6
+
+
+def test_monte_carlo(tmp_path):
+    out = tmp_path / "mc"
+    assert (
+        main(
+            [
+                "sweep",
+                "--scheme",
+                "roeso_adrc,dob_adrc",
+                "--beta-scales",
+                "1.0",
+                "--monte-carlo",
+                "4",
+                "--seed",
+                "3",
+                "--spread",
+                "0.05",
+                "--mc-params",
+                "m1,m2,k",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
+    rows = list(csv.DictReader((out / "sweep.csv").open()))
+    assert len(rows) == 8 and {"m1", "m2", "k", "sample"} <= set(rows[0])
+    # paired: both schemes see the same 4 cranes
+    a = [(r["sample"], r["m2"]) for r in rows if r["scheme"] == "roeso_adrc"]
+    b = [(r["sample"], r["m2"]) for r in rows if r["scheme"] == "dob_adrc"]
+    assert a == b
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["sweep", "--scheme", "pid"],
+        ["sweep", "--beta-scales", "1:2"],
+        ["sweep", "--beta-scales", "-1"],
+        ["sweep", "--param", "mass=1:2:2"],
+        ["sweep", "--param", "m2"],
+        ["sweep", "--monte-carlo", "0"],
+        ["sweep", "--monte-carlo", "3", "--spread", "2"],
+        ["sweep", "--workers", "0"],
+        ["sweep", "--engine", "gpu"],
+        ["sweep", "--out", "/proc/none/x"],
+    ],
+)
+def test_errors(argv, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
