@@ -93,3 +93,22 @@ def test_sweep_rows_csv_and_grids(tmp_path):
             parse_range(bad)
     with pytest.raises(ValueError, match="unknown crane parameter"):
         grid_points(["dob_adrc"], [1.0], {"mass": [1.0]})
+
+
+@pytest.mark.parametrize("scheme", ["roeso_adrc", "dob_adrc"])
+@pytest.mark.parametrize("kw", [{}, {"disturbance": "force"}, {"with_motors": False}])
+def test_kernel_rhs_equals_independent_numpy_rhs(scheme, kw):
+    from dobadrc.simulation import build_run
+    from dobadrc.simulation import kernel as K
+    from dobadrc.simulation.numpy_rhs import make_numpy_rhs
+
+    setup = build_run(Scenario(**kw), scheme)
+    f = make_numpy_rhs(setup)
+    rng = np.random.default_rng(0)
+    ds = np.empty(K.NS)
+    for t in (0.3, 2.5, 5.5, 9.0):
+        s = np.zeros(K.NS)
+        s[:6] = rng.uniform(-0.5, 0.5, 6)
+        s[setup.active[6:]] = rng.uniform(-2, 2, setup.active.size - 6)
+        K.loop_rhs(t, s, ds, setup.p, setup.cv, setup.g, *setup.psi)
+        np.testing.assert_allclose(ds, f(t, s), rtol=1e-12, atol=1e-9)

@@ -177,7 +177,8 @@ def crane_accelerations(p, th1, th2, xd, th1d, th2d, Qx, Q1, Jx, J1):
     c = p[P_L1] * p[P_LC2] * p[P_M2]
     s1, c1 = np.sin(th1), np.cos(th1)
     s2, c2 = np.sin(th2), np.cos(th2)
-    s12, c12 = np.sin(th1 - th2), np.cos(th1 - th2)
+    s12 = s1 * c2 - c1 * s2  # sin(th1 - th2)
+    c12 = c1 * c2 + s1 * s2  # cos(th1 - th2)
     m11 = p[P_M] + p[P_M1] + p[P_M2] + Jx
     m12 = a * c1
     m13 = b * c2

@@ -17,12 +17,13 @@ and returns a :class:`SimulationResult`.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..design import SCHEMES, make_controller
-from ..plants import end_effector, flat_output_rows, input_gains, rest_pose
+from ..plants import PARAM_NAMES, end_effector, flat_output_rows, input_gains, rest_pose
 from ..trajectory import bezier_psi_coefficients
 from . import kernel as K
 from .metrics import tracking_metrics
@@ -62,7 +63,7 @@ class RunSetup:
 
 
 def _pack(cv, lin, offs, nmax):
-    A_off, be_off, bu_off, c_off, d_off = offs
+    A_off, be_off, bu_off, c_off, d_off, n_off = offs
     n = lin.nstates
     if n > nmax:
         raise ValueError(f"controller with {n} states exceeds the kernel's {nmax} slots")
@@ -76,6 +77,15 @@ def _pack(cv, lin, offs, nmax):
     cv[bu_off : bu_off + n] = lin.B[:, 1]
     cv[c_off : c_off + n] = lin.C[iu]
     cv[d_off] = lin.D[iu, 0]
+    cv[n_off] = n
+
+
+@functools.lru_cache(maxsize=64)
+def _nominal_model(nominal, target):
+    """Gains, flat-output rows, final pose and flat-output targets of the nominal model."""
+    r1, r3 = flat_output_rows(nominal)
+    q_f = rest_pose(nominal, *target)
+    return input_gains(nominal), r1, r3, q_f, (float(r1 @ q_f), float(r3 @ q_f))
 
 
 def _globals(sc: Scenario) -> np.ndarray:
@@ -123,10 +133,9 @@ def build_run(scenario: Scenario, scheme: str, crane=None) -> RunSetup:
     if scheme not in SCHEMES:
         raise ValueError(f"scheme must be one of {', '.join(SCHEMES)} (got {scheme!r})")
     sc = scenario
-    nominal = sc.nominal
     plant = crane if crane is not None else sc.crane
     motors = sc.motor_model
-    gains = input_gains(nominal)
+    gains, r1, r3, q_f, y_f = _nominal_model(sc.nominal, sc.target)
     if motors:
         b1, b2 = gains["beta11_star"], gains["beta22_star"]
     else:  # force/torque inputs: y1'' = F, y2'''' = beta22 tau (eq 25)
@@ -136,14 +145,11 @@ def build_run(scenario: Scenario, scheme: str, crane=None) -> RunSetup:
     c2 = make_controller(scheme, 4, b2, sc.y2.tuning(4, sc.eps_on))
     l1, l2 = c1.system(), c2.system()
     cv = np.zeros(K.NCV)
-    _pack(cv, l1, (K.CV_A1, K.CV_B1E, K.CV_B1U, K.CV_C1, K.CV_D1), K.NC1)
-    _pack(cv, l2, (K.CV_A2, K.CV_B2E, K.CV_B2U, K.CV_C2, K.CV_D2), K.NC2)
+    _pack(cv, l1, (K.CV_A1, K.CV_B1E, K.CV_B1U, K.CV_C1, K.CV_D1, K.CV_N1), K.NC1)
+    _pack(cv, l2, (K.CV_A2, K.CV_B2E, K.CV_B2U, K.CV_C2, K.CV_D2, K.CV_N2), K.NC2)
     cv[K.CV_FF1], cv[K.CV_FF2] = 1.0 / b1, 1.0 / b2
-    r1, r3 = flat_output_rows(nominal)
     cv[K.CV_R1 : K.CV_R1 + 3] = r1
     cv[K.CV_R3 : K.CV_R3 + 3] = r3
-    q_f = rest_pose(nominal, *sc.target)
-    y_f = (float(r1 @ q_f), float(r3 @ q_f))
     cv[K.CV_Y1I], cv[K.CV_Y1F], cv[K.CV_Y2I], cv[K.CV_Y2F] = 0.0, y_f[0], 0.0, y_f[1]
     g = _globals(sc)
     c = bezier_psi_coefficients(4)
@@ -195,8 +201,9 @@ class SimulationResult:
     ISE_y1, ISE_y2 : float
         Integral square tracking errors over ``[0, t_end]`` (eq 34).
     stable : bool
-        Completed, and the loop's Jacobian at the final state has all eigenvalues in the
-        open left half-plane (local asymptotic stability around where it ended).
+        Completed, and the closed loop linearised at its operating point (the rest pose with
+        the target flat outputs, see :func:`operating_point`) has all eigenvalues in the open
+        left half-plane (``spectral_abscissa < 0``).
     reached_target : bool
         End effector within 1 cm of the target at ``T``.
     t, states : numpy.ndarray or None
@@ -247,7 +254,7 @@ class SimulationResult:
 
     @property
     def stable(self) -> bool:
-        """Completed and locally asymptotically stable at the final state."""
+        """Completed and locally asymptotically stable at the operating point."""
         return self.completed and bool(self.spectral_abscissa < 0.0)
 
     def summary(self) -> dict:
@@ -336,8 +343,70 @@ class SimulationResult:
         return plot_tracking([self], [label or self.scheme], fig=fig)
 
 
-def _jacobian_abscissa(setup: RunSetup, t: float, s: np.ndarray) -> float:
-    """Largest real part of the eigenvalues of d f / d s over the active states at (t, s)."""
+def operating_point(setup: RunSetup):
+    """The rest state the loop should settle at, or ``None`` if none exists.
+
+    The plant (true parameters) rests where the flat outputs equal their targets
+    (``r1 . q = y1f``, ``r3 . q = y2f``, nominal rows) and the unactuated link balances;
+    the inputs are the holding inputs; each controller sits in a steady state of its
+    ``u_applied = u`` loop with ``e = 0`` producing exactly that input.
+    """
+    from scipy.optimize import brentq
+
+    from ..plants import CraneParams, holding_inputs
+
+    p = setup.p
+    r1, r3 = setup.cv[K.CV_R1 : K.CV_R1 + 3], setup.cv[K.CV_R3 : K.CV_R3 + 3]
+    y1f, y2f = setup.y_final
+    bgk = p[2] * p[10] * p[5] / p[7]  # m2 g lc2 / k (PARAM_NAMES order)
+
+    def pose(th2):
+        th1 = th2 - bgk * np.sin(th2)
+        x = (y1f - r1[1] * th1 - r1[2] * th2) / r1[0]
+        return np.array([x, th1, th2])
+
+    def resid(th2):
+        return r3 @ pose(th2) - y2f
+
+    th2_0 = setup.q_final[2]
+    lo, hi = th2_0 - 0.5, th2_0 + 0.5
+    grid = np.linspace(lo, hi, 201)
+    r = np.array([resid(v) for v in grid])
+    idx = np.nonzero(np.sign(r[:-1]) != np.sign(r[1:]))[0]
+    if idx.size == 0:
+        return None
+    k = idx[np.argmin(np.abs(grid[idx] - th2_0))]
+    q = pose(brentq(resid, grid[k], grid[k + 1], xtol=1e-14))
+    hold = holding_inputs(CraneParams(**dict(zip(PARAM_NAMES, p, strict=True))), q)
+    motors = int(setup.g[K.G_MOTORS])
+    u1, u2 = (hold["E2"], hold["E1"]) if motors else (hold["F"], hold["tau"])
+    s = np.zeros(K.NS)
+    s[:3] = q
+    if motors == 2:
+        s[6], s[7] = hold["tau"] / p[12], hold["F"] * p[11] / p[17]  # i = torque / k_m
+    for lin, off, u in ((setup.systems[0], K.S_C1, u1), (setup.systems[1], K.S_C2, u2)):
+        iu = lin.index("u")
+        c = lin.C[iu]
+        M = np.vstack([lin.A + np.outer(lin.B[:, 1], c), c[None, :]])
+        rhs = np.zeros(lin.nstates + 1)
+        rhs[-1] = u
+        s[off : off + lin.nstates] = np.linalg.lstsq(M, rhs, rcond=None)[0]
+    return s
+
+
+def operating_point_abscissa(setup: RunSetup) -> float:
+    """Largest real part of the closed-loop eigenvalues at :func:`operating_point`.
+
+    The Jacobian is taken by central differences of the kernel's right-hand side (same
+    code as the simulation) with the disturbance off and after the reference has settled;
+    ``inf`` when no operating point exists.
+    """
+    s = operating_point(setup)
+    if s is None:
+        return float("inf")
+    g = setup.g.copy()
+    g[K.G_DIST] = K.DIST_NONE
+    t = setup.scenario.tf + 1.0
     idx = setup.active
     J = np.empty((idx.size, idx.size))
     f1 = np.empty(K.NS)
@@ -347,8 +416,8 @@ def _jacobian_abscissa(setup: RunSetup, t: float, s: np.ndarray) -> float:
         sp, sm = s.copy(), s.copy()
         sp[i] += h
         sm[i] -= h
-        K.loop_rhs(t, sp, f1, setup.p, setup.cv, setup.g, *setup.psi)
-        K.loop_rhs(t, sm, f2, setup.p, setup.cv, setup.g, *setup.psi)
+        K.loop_rhs(t, sp, f1, setup.p, setup.cv, g, *setup.psi)
+        K.loop_rhs(t, sm, f2, setup.p, setup.cv, g, *setup.psi)
         J[:, col] = (f1[idx] - f2[idx]) / (2 * h)
     if not np.all(np.isfinite(J)):
         return float("nan")
@@ -361,8 +430,7 @@ def finish(setup, engine, code, t_end, s_final, t=None, states=None, n_rhs=0, me
     res = SimulationResult(
         setup, engine, status, float(t_end), np.asarray(s_final).copy(), t, states, int(n_rhs)
     )
-    if res.completed:
-        res.spectral_abscissa = _jacobian_abscissa(setup, float(t_end), res.final_state)
+    res.spectral_abscissa = operating_point_abscissa(setup)
     if states is not None and not res.completed:
         keep = t <= t_end
         res.t, res.states = t[keep], states[keep]
@@ -370,30 +438,39 @@ def finish(setup, engine, code, t_end, s_final, t=None, states=None, n_rhs=0, me
 
 
 def _run_fast(setup: RunSetup, record: bool, rtol, atol):
+    # a batch of one: single runs and batch members go through the same compiled code
     sv = setup.scenario.solver
-    out = np.zeros((setup.t_out.size if record else 0, K.NS))
-    code, t_end, s_final, n_rhs, _ = K.integrate(
-        setup.s0,
+    out = np.zeros((1, setup.t_out.size if record else 0, K.NS))
+    status = np.zeros(1, dtype=np.int64)
+    t_end = np.zeros(1)
+    s_final = np.zeros((1, K.NS))
+    n_rhs = np.zeros(1, dtype=np.int64)
+    K.integrate_batch(
+        setup.s0[None],
         setup.breaks,
         setup.t_out,
-        setup.p,
-        setup.cv,
+        setup.p[None],
+        setup.cv[None],
         setup.g,
         *setup.psi,
         rtol,
         atol,
         sv.max_steps,
         out,
+        status,
+        t_end,
+        s_final,
+        n_rhs,
     )
     return finish(
         setup,
         "fast",
-        code,
-        t_end,
-        s_final,
+        status[0],
+        t_end[0],
+        s_final[0],
         setup.t_out if record else None,
-        out if record else None,
-        n_rhs,
+        out[0] if record else None,
+        n_rhs[0],
     )
 
 

@@ -44,7 +44,8 @@ CV_FF2 = CV_FF1 + 1  # 1 / beta22* (input E1)
 CV_R1 = CV_FF2 + 1  # 3 entries: y1 = r1 . q
 CV_R3 = CV_R1 + 3  # 3 entries: y2 = r3 . q
 CV_Y1I, CV_Y1F, CV_Y2I, CV_Y2F = CV_R3 + 3, CV_R3 + 4, CV_R3 + 5, CV_R3 + 6
-NCV = CV_Y2F + 1
+CV_N1, CV_N2 = CV_Y2F + 1, CV_Y2F + 2  # number of states in use (<= NC1, NC2)
+NCV = CV_N2 + 1
 
 G_T0, G_TF, G_DIST, G_AMP1, G_STEP1, G_AMP2, G_STEP2, G_TSTEP, G_MOTORS = range(9)
 G_XMAX, G_THMAX, G_INJECT, G_OMEGA, G_TAB_DT, G_TAB_N = range(9, 15)
@@ -144,11 +145,12 @@ def loop_signals(t, s, p, cv, g, c0, c2, c4):
     y2 = cv[CV_R3] * s[0] + cv[CV_R3 + 1] * s[1] + cv[CV_R3 + 2] * s[2]
     e1 = y1 - y1s
     e2 = y2 - y2s
+    n1, n2 = int(cv[CV_N1]), int(cv[CV_N2])
     u1 = cv[CV_D1] * e1
-    for i in range(NC1):
+    for i in range(n1):
         u1 += cv[CV_C1 + i] * s[S_C1 + i]
     u2 = cv[CV_D2] * e2
-    for i in range(NC2):
+    for i in range(n2):
         u2 += cv[CV_C2 + i] * s[S_C2 + i]
     E2 = cv[CV_FF1] * y1s2 + u1
     E1 = cv[CV_FF2] * y2s4 + u2
@@ -176,14 +178,19 @@ def loop_rhs(t, s, ds, p, cv, g, c0, c2, c4):
     ds[3], ds[4], ds[5] = xdd, th1dd, th2dd
     ds[6], ds[7] = di1, di2
     # controllers (observers read the applied input error u: no limits here)
+    n1, n2 = int(cv[CV_N1]), int(cv[CV_N2])
     for i in range(NC1):
+        ds[S_C1 + i] = 0.0
+    for i in range(NC2):
+        ds[S_C2 + i] = 0.0
+    for i in range(n1):
         acc = cv[CV_B1E + i] * e1 + cv[CV_B1U + i] * u1
-        for j in range(NC1):
+        for j in range(n1):
             acc += cv[CV_A1 + i * NC1 + j] * s[S_C1 + j]
         ds[S_C1 + i] = acc
-    for i in range(NC2):
+    for i in range(n2):
         acc = cv[CV_B2E + i] * e2 + cv[CV_B2U + i] * u2
-        for j in range(NC2):
+        for j in range(n2):
             acc += cv[CV_A2 + i * NC2 + j] * s[S_C2 + j]
         ds[S_C2 + i] = acc
     ds[S_ISE1] = e1 * e1

@@ -32,8 +32,8 @@ A TOML file sets any subset (unknown keys are errors that name the field)::
 
     [crane]                    # any CraneParams field, e.g. m2 = 60.0
     [solver]
-    rtol = 1e-9
-    atol = 1e-9
+    rtol = 1e-8
+    atol = 1e-8
     output_dt = 0.01
 """
 
@@ -69,8 +69,8 @@ class ChannelTuning:
 class SolverSettings:
     """Integrator tolerances and the sampling of recorded time series [s]."""
 
-    rtol: float = 1e-9
-    atol: float = 1e-9
+    rtol: float = 1e-8
+    atol: float = 1e-8
     output_dt: float = 0.01
     max_steps: int = 2_000_000
 
