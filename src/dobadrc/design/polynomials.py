@@ -47,7 +47,7 @@ def hurwitz_polynomial(coeffs, name: str = "polynomial", order: int | None = Non
         If the array is empty, not finite, not monic, of the wrong degree, or has a root with
         real part >= 0.
     """
-    c = check_finite(coeffs, name)
+    c = check_finite(coeffs, name).copy()
     if c.ndim != 1 or c.size < 2:
         raise ValueError(f"{name} must be a 1-D coefficient array of degree >= 1 (got {coeffs!r})")
     if c[0] != 1.0:
@@ -143,6 +143,8 @@ class Tuning:
     def __post_init__(self):
         p_o = hurwitz_polynomial(self.p_o, "p_o")
         p_c = hurwitz_polynomial(self.p_c, "p_c", order=p_o.size - 1)
+        p_o.flags.writeable = False  # a Tuning is a value: shared safely (and cached)
+        p_c.flags.writeable = False
         object.__setattr__(self, "p_o", p_o)
         object.__setattr__(self, "p_c", p_c)
 

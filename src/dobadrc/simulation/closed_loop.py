@@ -80,6 +80,13 @@ def _pack(cv, lin, offs, nmax):
     cv[n_off] = n
 
 
+@functools.lru_cache(maxsize=256)
+def _controller(scheme, n, beta, channel, eps_on):
+    """Design object and realisation (cached: sweeps reuse the same designs)."""
+    c = make_controller(scheme, n, beta, channel.tuning(n, eps_on))
+    return c, c.system()
+
+
 @functools.lru_cache(maxsize=64)
 def _nominal_model(nominal, target):
     """Gains, flat-output rows, final pose and flat-output targets of the nominal model."""
@@ -141,9 +148,8 @@ def build_run(scenario: Scenario, scheme: str, crane=None) -> RunSetup:
     else:  # force/torque inputs: y1'' = F, y2'''' = beta22 tau (eq 25)
         b1, b2 = 1.0, gains["beta22"]
     b1, b2 = b1 * sc.beta_scale, b2 * sc.beta_scale
-    c1 = make_controller(scheme, 2, b1, sc.y1.tuning(2, sc.eps_on))
-    c2 = make_controller(scheme, 4, b2, sc.y2.tuning(4, sc.eps_on))
-    l1, l2 = c1.system(), c2.system()
+    c1, l1 = _controller(scheme, 2, b1, sc.y1, sc.eps_on)
+    c2, l2 = _controller(scheme, 4, b2, sc.y2, sc.eps_on)
     cv = np.zeros(K.NCV)
     _pack(cv, l1, (K.CV_A1, K.CV_B1E, K.CV_B1U, K.CV_C1, K.CV_D1, K.CV_N1), K.NC1)
     _pack(cv, l2, (K.CV_A2, K.CV_B2E, K.CV_B2U, K.CV_C2, K.CV_D2, K.CV_N2), K.NC2)
@@ -369,9 +375,8 @@ def operating_point(setup: RunSetup):
         return r3 @ pose(th2) - y2f
 
     th2_0 = setup.q_final[2]
-    lo, hi = th2_0 - 0.5, th2_0 + 0.5
-    grid = np.linspace(lo, hi, 201)
-    r = np.array([resid(v) for v in grid])
+    grid = np.linspace(th2_0 - 0.5, th2_0 + 0.5, 201)
+    r = r3 @ pose(grid) - y2f
     idx = np.nonzero(np.sign(r[:-1]) != np.sign(r[1:]))[0]
     if idx.size == 0:
         return None
@@ -407,18 +412,7 @@ def operating_point_abscissa(setup: RunSetup) -> float:
     g = setup.g.copy()
     g[K.G_DIST] = K.DIST_NONE
     t = setup.scenario.tf + 1.0
-    idx = setup.active
-    J = np.empty((idx.size, idx.size))
-    f1 = np.empty(K.NS)
-    f2 = np.empty(K.NS)
-    for col, i in enumerate(idx):
-        h = 1e-6 * max(1.0, abs(s[i]))
-        sp, sm = s.copy(), s.copy()
-        sp[i] += h
-        sm[i] -= h
-        K.loop_rhs(t, sp, f1, setup.p, setup.cv, g, *setup.psi)
-        K.loop_rhs(t, sm, f2, setup.p, setup.cv, g, *setup.psi)
-        J[:, col] = (f1[idx] - f2[idx]) / (2 * h)
+    J = K.loop_jacobian(t, s, setup.active, setup.p, setup.cv, g, *setup.psi)
     if not np.all(np.isfinite(J)):
         return float("nan")
     return float(np.max(np.linalg.eigvals(J).real))

@@ -55,11 +55,12 @@ DIST_NONE, DIST_SPEC, DIST_SINE, DIST_TABLE = 0, 1, 2, 3
 INJECT_VOLTAGE, INJECT_FORCE = 0, 1
 
 _jit = numba.njit(cache=True, fastmath=False, error_model="numpy")
-_acc = _jit(crane_accelerations)
-_motor = _jit(motor_forces)
+_jit_inline = numba.njit(cache=True, fastmath=False, error_model="numpy", inline="always")
+_acc = _jit_inline(crane_accelerations)
+_motor = _jit_inline(motor_forces)
 
 
-@_jit
+@_jit_inline
 def horner(c, x):
     """Polynomial value, coefficients highest first."""
     r = 0.0
@@ -68,7 +69,7 @@ def horner(c, x):
     return r
 
 
-@_jit
+@_jit_inline
 def disturbance(t, g):
     """Exogenous disturbances ``(xi_ex1, xi_ex2)`` at time ``t`` [s].
 
@@ -113,7 +114,7 @@ def disturbance(t, g):
     return g[G_AMP1] * w + g[G_STEP1] * step, g[G_AMP2] * w + g[G_STEP2] * step
 
 
-@_jit
+@_jit_inline
 def references(t, cv, g, c0, c2, c4):
     """``(y1*, y1*'', y2*, y2*'''')`` of the Bezier blend at ``t``."""
     t0, tf = g[G_T0], g[G_TF]
@@ -132,7 +133,7 @@ def references(t, cv, g, c0, c2, c4):
     return cv[CV_Y1I] + d1 * psi, d1 * psi2, cv[CV_Y2I] + d2 * psi, d2 * psi4
 
 
-@_jit
+@_jit_inline
 def loop_signals(t, s, p, cv, g, c0, c2, c4):
     """Tracking errors, controller commands and applied inputs at ``(t, s)``.
 
@@ -195,6 +196,27 @@ def loop_rhs(t, s, ds, p, cv, g, c0, c2, c4):
         ds[S_C2 + i] = acc
     ds[S_ISE1] = e1 * e1
     ds[S_ISE2] = e2 * e2
+
+
+@_jit
+def loop_jacobian(t, s, idx, p, cv, g, c0, c2, c4):
+    """Central-difference Jacobian of :func:`loop_rhs` over the states ``idx``."""
+    m = idx.size
+    J = np.empty((m, m))
+    f1 = np.empty(NS)
+    f2 = np.empty(NS)
+    sp = s.copy()
+    for col in range(m):
+        i = idx[col]
+        h = 1e-6 * max(1.0, abs(s[i]))
+        sp[i] = s[i] + h
+        loop_rhs(t, sp, f1, p, cv, g, c0, c2, c4)
+        sp[i] = s[i] - h
+        loop_rhs(t, sp, f2, p, cv, g, c0, c2, c4)
+        sp[i] = s[i]
+        for row in range(m):
+            J[row, col] = (f1[idx[row]] - f2[idx[row]]) / (2.0 * h)
+    return J
 
 
 # ---------------------------------------------------------------- Dormand-Prince 5(4)

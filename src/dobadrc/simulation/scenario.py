@@ -39,6 +39,7 @@ A TOML file sets any subset (unknown keys are errors that name the field)::
 
 from __future__ import annotations
 
+import functools
 import math
 import tomllib
 from dataclasses import asdict, dataclass, field, fields, replace
@@ -62,7 +63,12 @@ class ChannelTuning:
 
     def tuning(self, n: int, eps_on: str):
         """The :class:`~dobadrc.design.Tuning` of order ``n``."""
-        return tuning_from_bandwidth(n, self.wn, self.zeta, self.eps, eps_on)
+        return _tuning(n, self.wn, self.zeta, self.eps, eps_on)
+
+
+@functools.lru_cache(maxsize=256)
+def _tuning(n, wn, zeta, eps, eps_on):
+    return tuning_from_bandwidth(n, wn, zeta, eps, eps_on)
 
 
 @dataclass(frozen=True)

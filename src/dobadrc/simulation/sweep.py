@@ -198,7 +198,7 @@ def run_sweep(
         Rows are appended here as they finish (the header first); a temporary name is used
         until the sweep is complete.
     chunk : int, optional
-        Runs per parallel batch (default ``max(8, 4 * threads)``).
+        Runs per parallel batch (default ``16 * threads``).
     """
     if engine not in ENGINES:
         raise ValueError(f"engine must be one of {', '.join(ENGINES)} (got {engine!r})")
@@ -224,7 +224,7 @@ def run_sweep(
 
             threads = workers or numba.config.NUMBA_NUM_THREADS
             numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
-            size = chunk or max(8, 4 * numba.get_num_threads())
+            size = chunk or max(16, 16 * numba.get_num_threads())
             for k in range(0, len(points), size):
                 part = points[k : k + size]
                 results = _fast_batch(scenario, part, rtol, atol)
