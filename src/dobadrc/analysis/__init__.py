@@ -8,6 +8,7 @@ from .frequency import (
     frequency_grid,
 )
 from .loops import integrator_chain, nominal_loop
+from .sampled import max_stable_sample_time, sampled_loop, spectral_radius
 
 __all__ = [
     "FrequencyResponse",
@@ -17,4 +18,7 @@ __all__ = [
     "frequency_grid",
     "integrator_chain",
     "nominal_loop",
+    "max_stable_sample_time",
+    "sampled_loop",
+    "spectral_radius",
 ]

@@ -4,7 +4,16 @@ Nothing here knows about plants or simulation: every design is a named linear sy
 inputs ``(e, u_applied)``.
 """
 
-from .dob import DOBADRC, DisturbanceObserver
+from .discrete import (
+    DISCRETIZATIONS,
+    DiscreteController,
+    DiscreteSystem,
+    chain_zoh,
+    direct_design,
+    discretize,
+    discretize_controller,
+)
+from .dob import DOBADRC, DisturbanceObserver, compose_dob_adrc
 from .linear import LinearSystem, Polynomial
 from .polynomials import (
     Tuning,
@@ -28,7 +37,15 @@ def make_controller(scheme: str, n: int, beta: float, tuning: Tuning):
 
 
 __all__ = [
+    "DISCRETIZATIONS",
     "DOBADRC",
+    "DiscreteController",
+    "DiscreteSystem",
+    "chain_zoh",
+    "compose_dob_adrc",
+    "direct_design",
+    "discretize",
+    "discretize_controller",
     "DisturbanceObserver",
     "LinearSystem",
     "Polynomial",

@@ -28,7 +28,7 @@ from .linear import LinearSystem, Polynomial
 from .polynomials import Tuning
 from .roeso import ROESOADRC, ReducedOrderESO, _ChannelDesign, check_tuning
 
-__all__ = ["DisturbanceObserver", "DOBADRC"]
+__all__ = ["DisturbanceObserver", "DOBADRC", "compose_dob_adrc"]
 
 
 class DisturbanceObserver(ReducedOrderESO):
@@ -61,6 +61,50 @@ class DisturbanceObserver(ReducedOrderESO):
     def z_xi(self) -> Polynomial:
         """``z/xi = L(s)`` on the nominal chain (eq 12)."""
         return self.L()
+
+
+def compose_dob_adrc(
+    d: LinearSystem, r: LinearSystem, beta: float, wiring: str = "v", prefix: str = ""
+) -> LinearSystem:
+    """Wire a DO and an inner ROESO-ADRC into DOB+ADRC (Fig. 1).
+
+    ``d``: inputs ``(e, u_applied)``, output ``z``; ``r``: inputs ``(e, v_applied)``, outputs
+    ``u`` first and its disturbance estimate last.  The inner observer reads
+    ``u_applied + z/beta`` (``wiring="v"``) or ``u_applied`` (``"u"``, the pitfall); the
+    command is ``u = v - z/beta``.  Pure matrix algebra, so it serves continuous (``A``) and
+    discrete (``Phi``) realisations alike.
+    """
+    b = beta
+    n1, n2 = d.nstates, r.nstates
+    cz, dz = d.C[0], d.D[0]  # z = cz x1 + dz [e, u_app]
+    if wiring == "v":
+        v_x1, v_w = cz / b, dz / b + np.array([0.0, 1.0])
+    else:
+        v_x1, v_w = np.zeros(n1), np.array([0.0, 1.0])
+    B2e, B2v = r.B[:, 0], r.B[:, 1]
+    A = np.block([[d.A, np.zeros((n1, n2))], [np.outer(B2v, v_x1), r.A]])
+    B = np.vstack([d.B, np.outer(B2e, [1.0, 0.0]) + np.outer(B2v, v_w)])
+
+    def inner_out(k):
+        c = np.concatenate([r.D[k, 1] * v_x1, r.C[k]])
+        dd = np.array([r.D[k, 0], 0.0]) + r.D[k, 1] * v_w
+        return c, dd
+
+    cv, dv = inner_out(r.index("u"))
+    czeta, dzeta = inner_out(len(r.outputs) - 1)
+    cz_full = np.concatenate([cz, np.zeros(n2)])
+    C = np.vstack([cv - cz_full / b, cz_full, czeta])
+    D = np.vstack([dv - dz / b, dz, dzeta])
+    return LinearSystem(
+        A,
+        B,
+        C,
+        D,
+        ("e", "u_applied"),
+        ("u", prefix + "z_do", prefix + "zeta_hat"),
+        d.states + r.states,
+        name=f"{prefix}dob_adrc",
+    )
 
 
 class DOBADRC(_ChannelDesign):
@@ -102,42 +146,12 @@ class DOBADRC(_ChannelDesign):
 
     def system(self, prefix: str = "") -> LinearSystem:
         """Realisation with inputs ``(e, u_applied)``, outputs ``(u, z_do, zeta_hat)``."""
-        d = self.do.system(prefix + "do_")
-        r = self.inner.system(prefix + "in_")
-        b = self.beta
-        n1, n2 = d.nstates, r.nstates
-        # z_do = cz x1 + dz [e, u_app]
-        cz, dz = d.C[0], d.D[0]
-        # inner observer input as a function of (x1, e, u_app)
-        if self.inner_observer_input == "v":
-            v_x1, v_w = cz / b, dz / b + np.array([0.0, 1.0])
-        else:
-            v_x1, v_w = np.zeros(n1), np.array([0.0, 1.0])
-        B2e, B2v = r.B[:, 0], r.B[:, 1]
-        A = np.block([[d.A, np.zeros((n1, n2))], [np.outer(B2v, v_x1), r.A]])
-        B = np.vstack([d.B, np.outer(B2e, [1.0, 0.0]) + np.outer(B2v, v_w)])
-        iv, iz = r.index("u"), r.index(prefix + "in_z")
-
-        def inner_out(k):
-            c = np.concatenate([r.D[k, 1] * v_x1, r.C[k]])
-            dd = np.array([r.D[k, 0], 0.0]) + r.D[k, 1] * v_w
-            return c, dd
-
-        cv, dv = inner_out(iv)
-        czeta, dzeta = inner_out(iz)
-        cu = cv - np.concatenate([cz, np.zeros(n2)]) / b
-        du = dv - dz / b
-        C = np.vstack([cu, np.concatenate([cz, np.zeros(n2)]), czeta])
-        D = np.vstack([du, dz, dzeta])
-        return LinearSystem(
-            A,
-            B,
-            C,
-            D,
-            ("e", "u_applied"),
-            ("u", prefix + "z_do", prefix + "zeta_hat"),
-            d.states + r.states,
-            name=f"{prefix}dob_adrc",
+        return compose_dob_adrc(
+            self.do.system(prefix + "do_"),
+            self.inner.system(prefix + "in_"),
+            self.beta,
+            self.inner_observer_input,
+            prefix,
         )
 
     def estimate_names(self) -> tuple[str, ...]:

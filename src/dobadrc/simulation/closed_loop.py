@@ -60,6 +60,13 @@ class RunSetup:
     q_final: np.ndarray
     y_final: tuple
     active: np.ndarray  # indices of the states that are in use
+    discrete: tuple | None = None  # sampled mode: (y1, y2) DiscreteSystem
+    dv: np.ndarray | None = None  # sampled mode: packed discrete matrices
+
+    @property
+    def sampled(self) -> bool:
+        """Whether the controllers are sampled-data ones."""
+        return self.discrete is not None
 
 
 def _pack(cv, lin, offs, nmax):
@@ -102,6 +109,12 @@ def _globals(sc: Scenario) -> np.ndarray:
     g[K.G_INJECT] = K.INJECT_FORCE if sc.disturbance == "force" else K.INJECT_VOLTAGE
     g[K.G_MOTORS] = sc.motor_model
     g[K.G_XMAX], g[K.G_THMAX] = 100.0, np.pi
+    if sc.sample_time is not None:
+        g[K.G_SAMPLED], g[K.G_TS] = 1.0, sc.sample_time
+        g[K.G_EMAX1], g[K.G_EMAX2] = sc.voltage_limit or (np.inf, np.inf)
+        g[K.G_RATE1], g[K.G_RATE2] = sc.rate_limit or (np.inf, np.inf)
+        g[K.G_DELAY] = 1.0 if sc.delay else 0.0
+        g[K.G_OBS_CMD] = 1.0 if sc.observer_input == "command" else 0.0
     if sc.disturbance == "none":
         g[K.G_DIST] = K.DIST_NONE
     elif sc.waveform == "spec":
@@ -173,7 +186,7 @@ def build_run(scenario: Scenario, scheme: str, crane=None) -> RunSetup:
             K.S_C2 + np.arange(l2.nstates),
         ]
     )
-    return RunSetup(
+    setup = RunSetup(
         sc,
         scheme,
         (c1, c2),
@@ -190,6 +203,43 @@ def build_run(scenario: Scenario, scheme: str, crane=None) -> RunSetup:
         y_f,
         active,
     )
+    if sc.sample_time is not None:
+        setup.discrete = _discrete_pair(
+            scheme, b1, b2, sc.y1, sc.y2, sc.eps_on, sc.sample_time, sc.discretization
+        )
+        setup.dv = pack_discrete(*setup.discrete)
+    return setup
+
+
+@functools.lru_cache(maxsize=256)
+def _discrete_pair(scheme, b1, b2, ch1, ch2, eps_on, Ts, method):
+    from ..design.discrete import discretize_controller
+
+    c1, _ = _controller(scheme, 2, b1, ch1, eps_on)
+    c2, _ = _controller(scheme, 4, b2, ch2, eps_on)
+    return discretize_controller(c1, Ts, method), discretize_controller(c2, Ts, method)
+
+
+def pack_discrete(d1, d2) -> np.ndarray:
+    """Pack two discrete controllers into the kernel's ``dv`` vector (layout ``DV_*``)."""
+    dv = np.zeros(K.NDV)
+    slots = (
+        (d1, K.NC1, (K.DV_P1, K.DV_G1, K.DV_C1, K.DV_D1)),
+        (d2, K.NC2, (K.DV_P2, K.DV_G2, K.DV_C2, K.DV_D2)),
+    )
+    for d, nmax, (P_, G_, C_, D_) in slots:
+        n = d.nstates
+        if n > nmax:
+            raise ValueError(f"discrete controller with {n} states exceeds {nmax} slots")
+        if d.D[0, 1] >= 1.0:
+            raise ValueError("discrete controller has an algebraic-loop gain D_u >= 1")
+        Phi = np.zeros((nmax, nmax))
+        Phi[:n, :n] = d.Phi
+        dv[P_ : P_ + nmax * nmax] = Phi.ravel()
+        dv[G_ : G_ + 2 * n] = d.Gamma.ravel()
+        dv[C_ : C_ + n] = d.C[0]
+        dv[D_ : D_ + 2] = d.D[0]
+    return dv
 
 
 @dataclass
@@ -226,6 +276,7 @@ class SimulationResult:
     n_rhs: int = 0
     spectral_abscissa: float = float("nan")
     extra: dict = field(default_factory=dict)
+    holds: np.ndarray | None = None  # sampled mode: per sample (E1, E2, u1_cmd, u2_cmd)
 
     @property
     def scheme(self) -> str:
@@ -305,17 +356,22 @@ class SimulationResult:
         y2dd = np.empty(n)
         e1dd = np.empty(n)
         refs = np.empty((n, 4))
+        cv = st.cv.copy()
+        Ts = st.scenario.sample_time
         for k in range(n):
             t, s = self.t[k], self.states[k]
-            e1, e2, u1, u2, E1, E2, F, tau = K.loop_signals(t, s, st.p, st.cv, st.g, *st.psi)
+            if st.sampled:
+                j = min(int(np.floor(t / Ts + 1e-9)), self.holds.shape[0] - 1)
+                cv[K.CV_HOLD1], cv[K.CV_HOLD2] = self.holds[j, 0], self.holds[j, 1]
+            e1, e2, u1, u2, E1, E2, F, tau = K.loop_signals(t, s, st.p, cv, st.g, *st.psi)
             for name, v in zip(
                 ("e1", "e2", "u1", "u2", "E1", "E2", "F", "tau"),
                 (e1, e2, u1, u2, E1, E2, F, tau),
                 strict=True,
             ):
                 out[name][k] = v
-            refs[k] = K.references(t, st.cv, st.g, *st.psi)
-            K.loop_rhs(t, s, ds, st.p, st.cv, st.g, *st.psi)
+            refs[k] = K.references(t, cv, st.g, *st.psi)
+            K.loop_rhs(t, s, ds, st.p, cv, st.g, *st.psi)
             qdd = ds[3:6]
             e1dd[k] = st.cv[K.CV_R1 : K.CV_R1 + 3] @ qdd - refs[k, 1]
             y2dd[k] = st.cv[K.CV_R3 : K.CV_R3 + 3] @ qdd
@@ -433,43 +489,179 @@ def finish(setup, engine, code, t_end, s_final, t=None, states=None, n_rhs=0, me
 
 def _run_fast(setup: RunSetup, record: bool, rtol, atol):
     # a batch of one: single runs and batch members go through the same compiled code
-    sv = setup.scenario.solver
-    out = np.zeros((1, setup.t_out.size if record else 0, K.NS))
-    status = np.zeros(1, dtype=np.int64)
-    t_end = np.zeros(1)
-    s_final = np.zeros((1, K.NS))
-    n_rhs = np.zeros(1, dtype=np.int64)
-    K.integrate_batch(
-        setup.s0[None],
-        setup.breaks,
-        setup.t_out,
-        setup.p[None],
-        setup.cv[None],
-        setup.g,
-        *setup.psi,
-        rtol,
-        atol,
-        sv.max_steps,
-        out,
-        status,
-        t_end,
-        s_final,
-        n_rhs,
-    )
-    return finish(
-        setup,
-        "fast",
-        status[0],
-        t_end[0],
-        s_final[0],
-        setup.t_out if record else None,
-        out[0] if record else None,
-        n_rhs[0],
-    )
+    res = run_fast_batch([setup], record, rtol, atol)[0]
+    return res
+
+
+def n_samples(setup: RunSetup) -> int:
+    """Number of controller samples over ``[0, T)``."""
+    return int(np.ceil(setup.scenario.T / setup.scenario.sample_time - 1e-9))
+
+
+def run_fast_batch(setups, record: bool, rtol, atol):
+    """Integrate several runs in one parallel kernel call (continuous or sampled-data)."""
+    ref = setups[0]
+    for s in setups[1:]:  # shared (global) arrays must agree
+        if not (np.array_equal(s.breaks, ref.breaks) and np.array_equal(s.g, ref.g)):
+            raise ValueError("batch members must share timing, disturbance and sampling settings")
+    B = len(setups)
+    P = np.stack([s.p for s in setups])
+    CV = np.stack([s.cv for s in setups])
+    S0 = np.stack([s.s0 for s in setups])
+    status = np.zeros(B, dtype=np.int64)
+    t_reached = np.zeros(B)
+    S_final = np.zeros((B, K.NS))
+    n_rhs = np.zeros(B, dtype=np.int64)
+    OUT = np.zeros((B, ref.t_out.size if record else 0, K.NS))
+    max_steps = ref.scenario.solver.max_steps
+    holds = None
+    if ref.sampled:
+        DV = np.stack([s.dv for s in setups])
+        holds = np.zeros((B, n_samples(ref), 4))
+        K.integrate_sampled_batch(
+            S0,
+            ref.breaks,
+            ref.t_out,
+            P,
+            CV,
+            ref.g,
+            *ref.psi,
+            rtol,
+            atol,
+            max_steps,
+            OUT,
+            DV,
+            holds,
+            status,
+            t_reached,
+            S_final,
+            n_rhs,
+        )
+    else:
+        K.integrate_batch(
+            S0,
+            ref.breaks,
+            ref.t_out,
+            P,
+            CV,
+            ref.g,
+            *ref.psi,
+            rtol,
+            atol,
+            max_steps,
+            OUT,
+            status,
+            t_reached,
+            S_final,
+            n_rhs,
+        )
+    out = []
+    for b, s in enumerate(setups):
+        res = finish(
+            s,
+            "fast",
+            status[b],
+            t_reached[b],
+            S_final[b],
+            s.t_out if record else None,
+            OUT[b] if record else None,
+            n_rhs[b],
+        )
+        if holds is not None:
+            res.holds = holds[b]
+        out.append(res)
+    return out
+
+
+def _run_reference_sampled(setup: RunSetup, record: bool, rtol, atol):
+    """Sampled-data reference: the public :class:`DiscreteController` objects step per sample,
+    scipy's DOP853 integrates the plant between samples (same RHS, inputs held)."""
+    import math
+
+    from scipy.integrate import solve_ivp
+
+    from ..design.discrete import DiscreteController
+
+    sc = setup.scenario
+    Ts = sc.sample_time
+    vl = sc.voltage_limit or (math.inf, math.inf)
+    rl = sc.rate_limit or (math.inf, math.inf)
+    ctrl = [
+        DiscreteController(d, delay=sc.delay, observer_input=sc.observer_input)
+        for d in setup.discrete
+    ]
+    cv = setup.cv.copy()
+    counter = [0]
+
+    def f(t, s):
+        ds = np.empty(K.NS)
+        K.loop_rhs(t, s, ds, setup.p, cv, setup.g, *setup.psi)
+        counter[0] += 1
+        return ds
+
+    s = setup.s0.copy()
+    t_out = setup.t_out
+    states = np.full((t_out.size, K.NS), np.nan) if record else None
+    nk = n_samples(setup)
+    holds = np.zeros((nk, 4))
+    E_prev = [0.0, 0.0]  # (E2, E1) applied at the previous sample
+    r1, r3 = cv[K.CV_R1 : K.CV_R1 + 3], cv[K.CV_R3 : K.CV_R3 + 3]
+    breaks = setup.breaks
+    for k in range(nk):
+        tk, t_next = k * Ts, min((k + 1) * Ts, sc.T)
+        y1s, y1s2, y2s, y2s4 = K.references(tk, cv, setup.g, *setup.psi)
+        e = (r1 @ s[:3] - y1s, r3 @ s[:3] - y2s)
+        ff = (cv[K.CV_FF1] * y1s2, cv[K.CV_FF2] * y2s4)  # (E2*, E1*)
+        lim = (vl[1], vl[0])
+        rate = (rl[1], rl[0])
+        E = [0.0, 0.0]
+        cmds = [0.0, 0.0]
+        for ch in range(2):  # ch 0: y1 -> E2, ch 1: y2 -> E1
+            lo = max(-lim[ch], E_prev[ch] - rate[ch] * Ts) - ff[ch]
+            hi = min(lim[ch], E_prev[ch] + rate[ch] * Ts) - ff[ch]
+            c = ctrl[ch]
+            if c.delay:
+                u_app = min(max(c.pending, lo), hi)
+                cmds[ch] = c.step(e[ch], u_applied=u_app)
+            else:
+                cmds[ch] = c.step(e[ch], u_min=lo, u_max=hi)
+                u_app = c.u_prev
+            E[ch] = ff[ch] + u_app
+        E_prev = E
+        cv[K.CV_HOLD2], cv[K.CV_HOLD1] = E[0], E[1]
+        holds[k] = (E[1], E[0], cmds[1], cmds[0])
+        s[K.S_C1 : K.S_C1 + ctrl[0].x.size] = 0.0  # record-only slots: state before update
+        inner = [tk] + [b for b in breaks if tk < b < t_next] + [t_next]
+        for a, b in zip(inner[:-1], inner[1:], strict=True):
+            sol = solve_ivp(
+                f, (a, b), s, method="DOP853", rtol=rtol, atol=atol, dense_output=record
+            )
+            if record:
+                m = (t_out >= a) & (t_out <= b) if a == 0.0 else (t_out > a) & (t_out <= b)
+                if np.any(m):
+                    states[m] = sol.sol(t_out[m]).T
+            s = sol.y[:, -1]
+            bad = (
+                not np.all(np.isfinite(s))
+                or abs(s[0]) > setup.g[K.G_XMAX]
+                or max(abs(s[1]), abs(s[2])) > setup.g[K.G_THMAX]
+            )
+            if sol.status == -1 or bad:
+                res = finish(
+                    setup, "reference", K.STATUS_DIVERGED, sol.t[-1], s, t_out, states, counter[0]
+                )
+                res.holds = holds
+                return res
+    res = finish(setup, "reference", K.STATUS_OK, sc.T, s, t_out, states, counter[0])
+    res.holds = holds
+    return res
 
 
 def _run_reference(setup: RunSetup, record: bool, rtol, atol):
     from scipy.integrate import solve_ivp
+
+    if setup.sampled:
+        return _run_reference_sampled(setup, record, rtol, atol)
 
     args = (setup.p, setup.cv, setup.g, *setup.psi)
     counter = [0]

@@ -45,11 +45,25 @@ CV_R1 = CV_FF2 + 1  # 3 entries: y1 = r1 . q
 CV_R3 = CV_R1 + 3  # 3 entries: y2 = r3 . q
 CV_Y1I, CV_Y1F, CV_Y2I, CV_Y2F = CV_R3 + 3, CV_R3 + 4, CV_R3 + 5, CV_R3 + 6
 CV_N1, CV_N2 = CV_Y2F + 1, CV_Y2F + 2  # number of states in use (<= NC1, NC2)
-NCV = CV_N2 + 1
+CV_HOLD1, CV_HOLD2 = CV_N2 + 1, CV_N2 + 2  # sampled mode: held E1, E2 (written per sample)
+NCV = CV_HOLD2 + 1
+
+# discrete controllers (sampled mode), per run: Phi, Gamma (columns e, u_applied), C, D
+DV_P1 = 0
+DV_G1 = DV_P1 + NC1 * NC1
+DV_C1 = DV_G1 + 2 * NC1
+DV_D1 = DV_C1 + NC1
+DV_P2 = DV_D1 + 2
+DV_G2 = DV_P2 + NC2 * NC2
+DV_C2 = DV_G2 + 2 * NC2
+DV_D2 = DV_C2 + NC2
+NDV = DV_D2 + 2
 
 G_T0, G_TF, G_DIST, G_AMP1, G_STEP1, G_AMP2, G_STEP2, G_TSTEP, G_MOTORS = range(9)
 G_XMAX, G_THMAX, G_INJECT, G_OMEGA, G_TAB_DT, G_TAB_N = range(9, 15)
-NG = 15  # a disturbance table (xi1 samples, then xi2 samples) may follow at g[NG:]
+# sampled-data settings: sample time, voltage limits (E1, E2), rate limits, flags
+G_SAMPLED, G_TS, G_EMAX1, G_EMAX2, G_RATE1, G_RATE2, G_DELAY, G_OBS_CMD = range(15, 23)
+NG = 23  # a disturbance table (xi1 samples, then xi2 samples) may follow at g[NG:]
 # waveform (g[G_DIST]) and injection point (g[G_INJECT])
 DIST_NONE, DIST_SPEC, DIST_SINE, DIST_TABLE = 0, 1, 2, 3
 INJECT_VOLTAGE, INJECT_FORCE = 0, 1
@@ -146,15 +160,20 @@ def loop_signals(t, s, p, cv, g, c0, c2, c4):
     y2 = cv[CV_R3] * s[0] + cv[CV_R3 + 1] * s[1] + cv[CV_R3 + 2] * s[2]
     e1 = y1 - y1s
     e2 = y2 - y2s
-    n1, n2 = int(cv[CV_N1]), int(cv[CV_N2])
-    u1 = cv[CV_D1] * e1
-    for i in range(n1):
-        u1 += cv[CV_C1 + i] * s[S_C1 + i]
-    u2 = cv[CV_D2] * e2
-    for i in range(n2):
-        u2 += cv[CV_C2 + i] * s[S_C2 + i]
-    E2 = cv[CV_FF1] * y1s2 + u1
-    E1 = cv[CV_FF2] * y2s4 + u2
+    if g[G_SAMPLED] != 0.0:  # zero-order hold: inputs fixed over the sample
+        E1, E2 = cv[CV_HOLD1], cv[CV_HOLD2]
+        u1 = E2 - cv[CV_FF1] * y1s2
+        u2 = E1 - cv[CV_FF2] * y2s4
+    else:
+        n1, n2 = int(cv[CV_N1]), int(cv[CV_N2])
+        u1 = cv[CV_D1] * e1
+        for i in range(n1):
+            u1 += cv[CV_C1 + i] * s[S_C1 + i]
+        u2 = cv[CV_D2] * e2
+        for i in range(n2):
+            u2 += cv[CV_C2 + i] * s[S_C2 + i]
+        E2 = cv[CV_FF1] * y1s2 + u1
+        E1 = cv[CV_FF2] * y2s4 + u2
     xi1, xi2 = disturbance(t, g)
     F_ext, tau_ext = 0.0, 0.0
     if g[G_INJECT] == INJECT_FORCE or g[G_MOTORS] == 0:
@@ -184,6 +203,8 @@ def loop_rhs(t, s, ds, p, cv, g, c0, c2, c4):
         ds[S_C1 + i] = 0.0
     for i in range(NC2):
         ds[S_C2 + i] = 0.0
+    if g[G_SAMPLED] != 0.0:  # discrete controllers: their states change at samples only
+        n1, n2 = 0, 0
     for i in range(n1):
         acc = cv[CV_B1E + i] * e1 + cv[CV_B1U + i] * u1
         for j in range(n1):
@@ -261,6 +282,105 @@ def _diverged(s, g):
 
 
 @_jit
+def _initial_step(s, f0, rtol, atol, span):
+    d0 = 0.0
+    d1 = 0.0
+    for i in range(NS):
+        sc = atol + rtol * abs(s[i])
+        d0 += (s[i] / sc) ** 2
+        d1 += (f0[i] / sc) ** 2
+    d0 = math.sqrt(d0 / NS)
+    d1 = math.sqrt(d1 / NS)
+    h = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+    return min(h, span)
+
+
+@_jit
+def advance(
+    t, t_end, h, s, K, tmp, snew, t_out, out, k_out, p, cv, g, c0, c2, c4, rtol, atol, steps_left
+):
+    """Dormand-Prince 5(4) steps from ``t`` to ``t_end``; ``K[0]`` must hold ``f(t, s)``.
+
+    ``s`` is advanced in place; dense-output samples ``t_out[k_out:] <= t_end`` go to
+    ``out``.  Returns ``(status, t, h_next, k_out, n_rhs, n_steps)``.
+    """
+    n_rhs = 0
+    n_steps = 0
+    n_out = out.shape[0]
+    while t < t_end:
+        if n_steps >= steps_left:
+            return STATUS_MAXSTEPS, t, h, k_out, n_rhs, n_steps
+        if h < 1e-12 * max(1.0, abs(t)):
+            return STATUS_STEPSIZE, t, h, k_out, n_rhs, n_steps
+        last = False
+        h_try = h
+        if t + h >= t_end:
+            h = t_end - t
+            last = True
+        for st in range(1, 6):
+            for i in range(NS):
+                acc = s[i]
+                for j in range(st):
+                    acc += h * _A[st, j] * K[j, i]
+                tmp[i] = acc
+            loop_rhs(t + _C[st] * h, tmp, K[st], p, cv, g, c0, c2, c4)
+        for i in range(NS):
+            acc = s[i]
+            for j in range(6):
+                acc += h * _B[j] * K[j, i]
+            snew[i] = acc
+        loop_rhs(t + h, snew, K[6], p, cv, g, c0, c2, c4)
+        n_rhs += 6
+        err = 0.0
+        for i in range(NS):
+            e = 0.0
+            for j in range(7):
+                e += _E[j] * K[j, i]
+            sc = atol + rtol * max(abs(s[i]), abs(snew[i]))
+            err += (h * e / sc) ** 2
+        err = math.sqrt(err / NS)
+        if not math.isfinite(err):
+            err = 1e10
+        if err <= 1.0:
+            t_new = t_end if last else t + h
+            while k_out < n_out and t_out[k_out] <= t_new:
+                th = (t_out[k_out] - t) / h
+                for i in range(NS):
+                    acc = 0.0
+                    for j in range(7):
+                        q = 0.0
+                        pw = 1.0
+                        for m in range(4):
+                            pw *= th
+                            q += _P[j, m] * pw
+                        acc += K[j, i] * q
+                    out[k_out, i] = s[i] + h * acc
+                k_out += 1
+            t = t_new
+            for i in range(NS):
+                s[i] = snew[i]
+                K[0, i] = K[6, i]
+            n_steps += 1
+            status = _diverged(s, g)
+            if status != STATUS_OK:
+                return status, t, h, k_out, n_rhs, n_steps
+            fac = 5.0 if err == 0.0 else min(5.0, max(0.2, 0.9 * err ** (-0.2)))
+            # a step cut short by t_end keeps the proposal of the step it would have been
+            h = (h_try if last and h < h_try else h) * (fac if not last else 1.0)
+        else:
+            h *= max(0.2, 0.9 * err ** (-0.2))
+    return STATUS_OK, t, h, k_out, n_rhs, n_steps
+
+
+@_jit
+def _record_start(t, s, t_out, out, k_out):
+    while k_out < out.shape[0] and t_out[k_out] <= t:
+        out[k_out, :] = s
+        k_out += 1
+    return k_out
+
+
+@_jit
 def integrate(s0, t_breaks, t_out, p, cv, g, c0, c2, c4, rtol, atol, max_steps, out):
     """Integrate the loop from ``t_breaks[0]`` to ``t_breaks[-1]`` (restarting at each break).
 
@@ -273,92 +393,236 @@ def integrate(s0, t_breaks, t_out, p, cv, g, c0, c2, c4, rtol, atol, max_steps, 
     snew = np.empty(NS)
     n_rhs = 0
     n_steps = 0
-    k_out = 0
-    n_out = out.shape[0]
     t = t_breaks[0]
     status = _diverged(s, g)
     if status != STATUS_OK:
         return status, t, s, n_rhs, n_steps
-    while k_out < n_out and t_out[k_out] <= t:
-        out[k_out, :] = s
-        k_out += 1
+    k_out = _record_start(t, s, t_out, out, 0)
     for seg in range(t_breaks.size - 1):
         t_end = t_breaks[seg + 1]
         loop_rhs(t, s, K[0], p, cv, g, c0, c2, c4)
         n_rhs += 1
-        # initial step (Hairer's heuristic, simplified)
-        d0 = 0.0
-        d1 = 0.0
-        for i in range(NS):
-            sc = atol + rtol * abs(s[i])
-            d0 += (s[i] / sc) ** 2
-            d1 += (K[0, i] / sc) ** 2
-        d0 = math.sqrt(d0 / NS)
-        d1 = math.sqrt(d1 / NS)
-        h = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
-        h = min(h, t_end - t)
-        while t < t_end:
-            if n_steps >= max_steps:
-                return STATUS_MAXSTEPS, t, s, n_rhs, n_steps
-            if h < 1e-12 * max(1.0, abs(t)):
-                return STATUS_STEPSIZE, t, s, n_rhs, n_steps
-            last = False
-            if t + h >= t_end:
-                h = t_end - t
-                last = True
-            for st in range(1, 6):
-                for i in range(NS):
-                    acc = s[i]
-                    for j in range(st):
-                        acc += h * _A[st, j] * K[j, i]
-                    tmp[i] = acc
-                loop_rhs(t + _C[st] * h, tmp, K[st], p, cv, g, c0, c2, c4)
-            for i in range(NS):
-                acc = s[i]
-                for j in range(6):
-                    acc += h * _B[j] * K[j, i]
-                snew[i] = acc
-            loop_rhs(t + h, snew, K[6], p, cv, g, c0, c2, c4)
-            n_rhs += 6
-            err = 0.0
-            for i in range(NS):
-                e = 0.0
-                for j in range(7):
-                    e += _E[j] * K[j, i]
-                sc = atol + rtol * max(abs(s[i]), abs(snew[i]))
-                err += (h * e / sc) ** 2
-            err = math.sqrt(err / NS)
-            if not math.isfinite(err):
-                err = 1e10
-            if err <= 1.0:
-                t_new = t_end if last else t + h
-                # dense output for the samples in (t, t_new]
-                while k_out < n_out and t_out[k_out] <= t_new:
-                    th = (t_out[k_out] - t) / h
-                    for i in range(NS):
-                        acc = 0.0
-                        for j in range(7):
-                            q = 0.0
-                            pw = 1.0
-                            for m in range(4):
-                                pw *= th
-                                q += _P[j, m] * pw
-                            acc += K[j, i] * q
-                        out[k_out, i] = s[i] + h * acc
-                    k_out += 1
-                t = t_new
-                for i in range(NS):
-                    s[i] = snew[i]
-                    K[0, i] = K[6, i]
-                n_steps += 1
-                status = _diverged(s, g)
-                if status != STATUS_OK:
-                    return status, t, s, n_rhs, n_steps
-                fac = 5.0 if err == 0.0 else min(5.0, max(0.2, 0.9 * err ** (-0.2)))
-                h *= fac
-            else:
-                h *= max(0.2, 0.9 * err ** (-0.2))
+        h = _initial_step(s, K[0], rtol, atol, t_end - t)
+        status, t, h, k_out, nr, ns = advance(
+            t,
+            t_end,
+            h,
+            s,
+            K,
+            tmp,
+            snew,
+            t_out,
+            out,
+            k_out,
+            p,
+            cv,
+            g,
+            c0,
+            c2,
+            c4,
+            rtol,
+            atol,
+            max_steps - n_steps,
+        )
+        n_rhs += nr
+        n_steps += ns
+        if status != STATUS_OK:
+            return status, t, s, n_rhs, n_steps
     return STATUS_OK, t, s, n_rhs, n_steps
+
+
+@_jit
+def _limited(base, d_u, lo, hi):
+    """Exact solution of ``u_cmd = base + d_u clip(u_cmd, lo, hi)``: ``(u_cmd, u_app)``."""
+    u = base / (1.0 - d_u)
+    if lo <= u <= hi:
+        return u, u
+    ua = hi if u > hi else lo
+    return base + d_u * ua, ua
+
+
+@_jit
+def integrate_sampled(
+    s0, t_breaks, t_out, p, cv_in, g, c0, c2, c4, rtol, atol, max_steps, out, dv, holds
+):
+    """Sampled-data run: discrete controllers at ``t_k = k Ts`` through a zero-order hold.
+
+    At each ``t_k``: the errors ``e_k`` and the feedforward ``E*_k`` are evaluated, each
+    channel solves ``u_cmd = C x + D [e_k; u_app]`` with ``u_app`` the command limited to the
+    voltage and rate limits (exactly, through ``D``), the total ``E = E*_k + u_app`` is held
+    until ``t_{k+1}``, and ``x <- Phi x + Gamma [e_k; u_obs]`` with ``u_obs`` the applied
+    input (or the command, ``g[G_OBS_CMD]``).  With ``g[G_DELAY]`` the feedback command of
+    ``t_k`` is applied from ``t_{k+1}``.  The plant, continuous disturbances and ISE are
+    integrated by DP5(4) between samples (and at ``t_breaks``).  ``holds[k]`` receives
+    ``(E1, E2, u1_cmd, u2_cmd)``.  Returns ``(status, t_reached, s_final, n_rhs, n_steps)``.
+    """
+    cv = cv_in.copy()
+    s = s0.copy()
+    K = np.empty((7, NS))
+    tmp = np.empty(NS)
+    snew = np.empty(NS)
+    n_rhs = 0
+    n_steps = 0
+    t = t_breaks[0]
+    T = t_breaks[t_breaks.size - 1]
+    Ts = g[G_TS]
+    n1, n2 = int(cv[CV_N1]), int(cv[CV_N2])
+    x1 = np.zeros(NC1)
+    x2 = np.zeros(NC2)
+    xn1 = np.zeros(NC1)
+    xn2 = np.zeros(NC2)
+    pend1 = 0.0
+    pend2 = 0.0
+    Eprev1 = 0.0
+    Eprev2 = 0.0
+    status = _diverged(s, g)
+    if status != STATUS_OK:
+        return status, t, s, n_rhs, n_steps
+    k_out = _record_start(t, s, t_out, out, 0)
+    h = 0.0
+    nb = 1
+    k = 0
+    while t < T:
+        tk = t
+        y1s, y1s2, y2s, y2s4 = references(tk, cv, g, c0, c2, c4)
+        e1 = cv[CV_R1] * s[0] + cv[CV_R1 + 1] * s[1] + cv[CV_R1 + 2] * s[2] - y1s
+        e2 = cv[CV_R3] * s[0] + cv[CV_R3 + 1] * s[1] + cv[CV_R3 + 2] * s[2] - y2s
+        ff2 = cv[CV_FF1] * y1s2  # E2* (y1 channel)
+        ff1 = cv[CV_FF2] * y2s4  # E1* (y2 channel)
+        # channel y1 -> E2 (limit G_EMAX2, rate G_RATE2); channel y2 -> E1
+        b1 = dv[DV_D1] * e1
+        for i in range(n1):
+            b1 += dv[DV_C1 + i] * x1[i]
+        b2 = dv[DV_D2] * e2
+        for i in range(n2):
+            b2 += dv[DV_C2 + i] * x2[i]
+        lo1 = max(-g[G_EMAX2], Eprev2 - g[G_RATE2] * Ts) - ff2
+        hi1 = min(g[G_EMAX2], Eprev2 + g[G_RATE2] * Ts) - ff2
+        lo2 = max(-g[G_EMAX1], Eprev1 - g[G_RATE1] * Ts) - ff1
+        hi2 = min(g[G_EMAX1], Eprev1 + g[G_RATE1] * Ts) - ff1
+        if g[G_DELAY] != 0.0:
+            ua1 = min(max(pend1, lo1), hi1)
+            ua2 = min(max(pend2, lo2), hi2)
+            uc1 = b1 + dv[DV_D1 + 1] * ua1
+            uc2 = b2 + dv[DV_D2 + 1] * ua2
+            pend1, pend2 = uc1, uc2
+        else:
+            uc1, ua1 = _limited(b1, dv[DV_D1 + 1], lo1, hi1)
+            uc2, ua2 = _limited(b2, dv[DV_D2 + 1], lo2, hi2)
+        cv[CV_HOLD2] = ff2 + ua1
+        cv[CV_HOLD1] = ff1 + ua2
+        Eprev2, Eprev1 = cv[CV_HOLD2], cv[CV_HOLD1]
+        if k < holds.shape[0]:
+            holds[k, 0], holds[k, 1], holds[k, 2], holds[k, 3] = (
+                cv[CV_HOLD1],
+                cv[CV_HOLD2],
+                uc2,
+                uc1,
+            )
+        uo1 = uc1 if g[G_OBS_CMD] != 0.0 else ua1
+        uo2 = uc2 if g[G_OBS_CMD] != 0.0 else ua2
+        for i in range(n1):
+            acc = dv[DV_G1 + 2 * i] * e1 + dv[DV_G1 + 2 * i + 1] * uo1
+            for j in range(n1):
+                acc += dv[DV_P1 + i * NC1 + j] * x1[j]
+            xn1[i] = acc
+        for i in range(n2):
+            acc = dv[DV_G2 + 2 * i] * e2 + dv[DV_G2 + 2 * i + 1] * uo2
+            for j in range(n2):
+                acc += dv[DV_P2 + i * NC2 + j] * x2[j]
+            xn2[i] = acc
+        # the recorded state carries the controller state of the current sample
+        for i in range(n1):
+            s[S_C1 + i] = x1[i]
+            x1[i] = xn1[i]
+        for i in range(n2):
+            s[S_C2 + i] = x2[i]
+            x2[i] = xn2[i]
+        k += 1
+        t_next = min(k * Ts, T)
+        if t_next <= tk:
+            t_next = T
+        while t < t_next:
+            while nb < t_breaks.size - 1 and t_breaks[nb] <= t:
+                nb += 1
+            t_seg = min(t_next, t_breaks[nb]) if nb < t_breaks.size else t_next
+            loop_rhs(t, s, K[0], p, cv, g, c0, c2, c4)
+            n_rhs += 1
+            if h <= 0.0:
+                h = _initial_step(s, K[0], rtol, atol, t_seg - t)
+            status, t, h, k_out, nr, ns = advance(
+                t,
+                t_seg,
+                h,
+                s,
+                K,
+                tmp,
+                snew,
+                t_out,
+                out,
+                k_out,
+                p,
+                cv,
+                g,
+                c0,
+                c2,
+                c4,
+                rtol,
+                atol,
+                max_steps - n_steps,
+            )
+            n_rhs += nr
+            n_steps += ns
+            if status != STATUS_OK:
+                return status, t, s, n_rhs, n_steps
+    return STATUS_OK, t, s, n_rhs, n_steps
+
+
+@numba.njit(cache=True, parallel=True)
+def integrate_sampled_batch(
+    S0,
+    t_breaks,
+    t_out,
+    P,
+    CV,
+    g,
+    c0,
+    c2,
+    c4,
+    rtol,
+    atol,
+    max_steps,
+    OUT,
+    DV,
+    HOLDS,
+    status,
+    t_reached,
+    S_final,
+    n_rhs,
+):
+    """``integrate_sampled`` for every row of ``P``/``CV``/``DV`` in parallel."""
+    for b in numba.prange(P.shape[0]):
+        st, tr, sf, nr, _ = integrate_sampled(
+            S0[b],
+            t_breaks,
+            t_out,
+            P[b],
+            CV[b],
+            g,
+            c0,
+            c2,
+            c4,
+            rtol,
+            atol,
+            max_steps,
+            OUT[b],
+            DV[b],
+            HOLDS[b],
+        )
+        status[b] = st
+        t_reached[b] = tr
+        S_final[b, :] = sf
+        n_rhs[b] = nr
 
 
 @numba.njit(cache=True, parallel=True)

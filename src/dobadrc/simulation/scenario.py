@@ -19,6 +19,12 @@ A TOML file sets any subset (unknown keys are errors that name the field)::
     waveform = "spec"          # "sine": sine_amplitude * sin(sine_omega t); "function" (API)
     sine_amplitude = [1.0, 0.1]
     sine_omega = 1.0
+    sample_time = 0.001        # sampled-data controllers (omit for continuous ones) [s]
+    discretization = "tustin"  # "zoh" | "tustin" | "euler" | "direct"
+    voltage_limit = [800.0, 50.0]   # |E1| <= 800 V, |E2| <= 50 V (omit: no limits)
+    rate_limit = [1e5, 1e4]         # |dE/dt| limits [V/s] (omit: none)
+    delay = false              # one sample of computational delay
+    observer_input = "applied" # or "command" (observers read the unlimited command)
 
     [y1]                       # channel of the flat output y1 (n = 2, input E2)
     wn = 4.0
@@ -51,6 +57,9 @@ __all__ = ["ChannelTuning", "Scenario", "SolverSettings", "load_scenario"]
 
 DISTURBANCE_MODES = ("voltage", "force", "none")
 WAVEFORMS = ("spec", "sine", "function")
+DISCRETIZATIONS = ("zoh", "tustin", "euler", "direct")
+#: chosen from the measurements in the README (closest to the continuous design on the crane)
+DEFAULT_DISCRETIZATION = "tustin"
 
 
 @dataclass(frozen=True)
@@ -94,6 +103,10 @@ class Scenario:
     ``sine_amplitude * sin(sine_omega t)`` (``"sine"``), or ``disturbance_function(t) ->
     (xi1, xi2)`` (``"function"``, vectorised in t; tabulated every ``table_dt`` s and
     interpolated by cubic Catmull-Rom splines so that the compiled engine can use it).
+    ``sample_time`` switches to sampled-data controllers (``discretization``; see
+    :mod:`dobadrc.design.discrete` for the timing convention), with optional
+    ``voltage_limit``/``rate_limit`` on ``(E1, E2)``, a one-sample ``delay``, and the
+    observers reading the applied input (default) or the raw command.
     """
 
     y1: ChannelTuning = ChannelTuning(4.0, 1.0, 0.2)
@@ -115,6 +128,12 @@ class Scenario:
     sine_omega: float = 1.0
     disturbance_function: object = field(default=None, compare=False)
     table_dt: float = 1e-3
+    sample_time: float | None = None
+    discretization: str = DEFAULT_DISCRETIZATION
+    voltage_limit: tuple | None = None
+    rate_limit: tuple | None = None
+    delay: bool = False
+    observer_input: str = "applied"
 
     def __post_init__(self):
         _check_choice("eps_on", self.eps_on, ("observer", "controller"))
@@ -132,6 +151,23 @@ class Scenario:
         object.__setattr__(self, "sine_amplitude", tuple(float(v) for v in self.sine_amplitude))
         _check_number("sine_omega", self.sine_omega, positive=True)
         _check_number("table_dt", self.table_dt, positive=True)
+        if self.sample_time is not None:
+            _check_number("sample_time", self.sample_time, positive=True)
+            if self.sample_time > self.T:
+                raise ValueError("scenario field sample_time: must not exceed T")
+        _check_choice("discretization", self.discretization, DISCRETIZATIONS)
+        _check_choice("observer_input", self.observer_input, ("applied", "command"))
+        if not isinstance(self.delay, bool):
+            raise ValueError("scenario field delay: must be true or false")
+        for name in ("voltage_limit", "rate_limit"):
+            v = getattr(self, name)
+            if v is None:
+                continue
+            if isinstance(v, (int, float)) or len(v) != 2:
+                raise ValueError(f"scenario field {name}: need two numbers [E1, E2] (> 0)")
+            for x in v:
+                _check_number(name, x, positive=True)
+            object.__setattr__(self, name, tuple(float(x) for x in v))
         _check_number("beta_scale", self.beta_scale, positive=True)
         for name in ("t0", "tf", "T"):
             _check_number(name, getattr(self, name))
@@ -178,6 +214,9 @@ class Scenario:
         d["nominal"] = {k: v for k, v in d["nominal"].items() if v != default[k]}
         d["target"] = list(self.target)
         d["sine_amplitude"] = list(self.sine_amplitude)
+        for name in ("voltage_limit", "rate_limit"):
+            if d[name] is not None:
+                d[name] = list(d[name])
         fn = d.pop("disturbance_function")
         if fn is not None:
             d["disturbance_function"] = getattr(fn, "__name__", repr(fn))
@@ -233,7 +272,12 @@ def scenario_from_dict(data: dict, base: Scenario | None = None) -> Scenario:
             except ValueError as exc:
                 raise ValueError(f"scenario field {key}: {exc}") from None
         elif key in _TOP:
-            listy = key in ("target", "sine_amplitude") and isinstance(value, list)
+            listy = key in (
+                "target",
+                "sine_amplitude",
+                "voltage_limit",
+                "rate_limit",
+            ) and isinstance(value, list)
             changes[key] = tuple(value) if listy else value
         else:
             raise ValueError(

@@ -18,8 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..plants import PARAM_NAMES
-from . import kernel as K
-from .closed_loop import ENGINES, build_run, finish, simulate
+from .closed_loop import ENGINES, build_run, run_fast_batch, simulate
 from .scenario import Scenario
 
 __all__ = [
@@ -262,37 +261,4 @@ def _fast_batch(scenario: Scenario, points, rtol, atol):
         sc = scenario.replace(beta_scale=p.beta_scale)
         crane = scenario.crane.replace(**p.crane) if p.crane else None
         setups.append(build_run(sc, p.scheme, crane))
-    ref = setups[0]
-    for s in setups[1:]:  # shared (global) arrays must agree
-        if not (np.array_equal(s.breaks, ref.breaks) and np.array_equal(s.g, ref.g)):
-            raise ValueError("batch members must share timing and disturbance settings")
-    B = len(setups)
-    P = np.stack([s.p for s in setups])
-    CV = np.stack([s.cv for s in setups])
-    S0 = np.stack([s.s0 for s in setups])
-    status = np.zeros(B, dtype=np.int64)
-    t_reached = np.zeros(B)
-    S_final = np.zeros((B, K.NS))
-    n_rhs = np.zeros(B, dtype=np.int64)
-    OUT = np.zeros((B, 0, K.NS))
-    K.integrate_batch(
-        S0,
-        ref.breaks,
-        ref.t_out,
-        P,
-        CV,
-        ref.g,
-        *ref.psi,
-        rtol,
-        atol,
-        scenario.solver.max_steps,
-        OUT,
-        status,
-        t_reached,
-        S_final,
-        n_rhs,
-    )
-    return [
-        finish(s, "fast", status[b], t_reached[b], S_final[b], n_rhs=n_rhs[b])
-        for b, s in enumerate(setups)
-    ]
+    return run_fast_batch(setups, False, rtol, atol)

@@ -1,0 +1,122 @@
+"""Sampled-data loops on the nominal chain: a discrete controller and the exactly (ZOH)
+discretised plant ``e^(n) = beta u + xi``.
+
+::
+
+    xi (held) --(+)--> [ ZOH chain Phi, gamma ] --> e_k
+    beta u_k ---^                                  |
+       u_k <-- [ discrete controller (e_k, u_app,k = u_k) ] <--+
+
+:func:`sampled_loop` gives the closed-loop matrices, :func:`max_stable_sample_time` the
+largest Ts below which the loop is stable for every smaller Ts.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..design.discrete import DiscreteSystem, chain_zoh, discretize_controller
+
+__all__ = ["max_stable_sample_time", "sampled_loop", "spectral_radius"]
+
+
+def sampled_loop(disc: DiscreteSystem, n: int, beta: float):
+    """Closed loop of ``disc`` with the ZOH chain; returns ``(Acl, b_xi, c_e)``.
+
+    State ``(e, e', ..., e^(n-1), x_c)``; ``xi`` enters like ``beta u`` (held over the
+    sample); the algebraic loop ``u = C x + D_e e + D_u u`` is solved exactly.
+    """
+    Phi, gam = chain_zoh(n, disc.Ts)
+    c_e = np.zeros(n)
+    c_e[0] = 1.0
+    d_e, d_u = disc.D[0, 0], disc.D[0, 1]
+    if abs(1.0 - d_u) < 1e-14:
+        raise ValueError("singular algebraic loop (D_u = 1)")
+    # u = (C x_c + d_e e) / (1 - d_u)
+    ku_x = disc.C[0] / (1.0 - d_u)
+    ku_e = d_e / (1.0 - d_u) * c_e
+    m = disc.nstates
+    Acl = np.block(
+        [
+            [Phi + beta * np.outer(gam, ku_e), beta * np.outer(gam, ku_x)],
+            [
+                np.outer(disc.Gamma[:, 0], c_e) + np.outer(disc.Gamma[:, 1], ku_e),
+                disc.Phi + np.outer(disc.Gamma[:, 1], ku_x),
+            ],
+        ]
+    )
+    b_xi = np.concatenate([gam, np.zeros(m)])
+    return Acl, b_xi, np.concatenate([c_e, np.zeros(m)])
+
+
+def spectral_radius(A: np.ndarray) -> float:
+    """Largest eigenvalue modulus (``inf`` if ``A`` is not finite)."""
+    if not np.all(np.isfinite(A)):
+        return math.inf
+    return float(np.max(np.abs(np.linalg.eigvals(A))))
+
+
+def max_stable_sample_time(
+    controller,
+    method: str,
+    ts_min: float | None = None,
+    ts_max: float | None = None,
+    points_per_decade: int = 200,
+    rtol: float = 1e-6,
+) -> dict:
+    """Largest ``Ts`` such that the sampled loop is stable for every smaller ``Ts``.
+
+    A log-spaced scan from ``ts_min`` (default ``1e-4 / w_max``, with ``w_max`` the fastest
+    design pole) to ``ts_max`` (default ``100 / w_min``) finds the first unstable sample time;
+    bisection then locates the boundary to ``rtol``.  If no scanned ``Ts`` is unstable the
+    result is ``inf`` (stable over the whole scan).
+
+    Returns
+    -------
+    dict
+        ``max_stable_sample_time`` [s] (or ``inf``), ``first_unstable_scanned``,
+        ``spectral_radius_below`` / ``_above`` (just below / above the limit), scan range.
+    """
+    t = controller.tuning
+    radii = np.abs(np.concatenate([np.roots(t.p_o), np.roots(t.p_c)]))
+    lo = ts_min or 1e-4 / radii.max()
+    hi = ts_max or 100.0 / radii.min()
+    grid = np.logspace(np.log10(lo), np.log10(hi), int(points_per_decade * np.log10(hi / lo)) + 2)
+
+    def rho(Ts):
+        try:
+            disc = discretize_controller(controller, Ts, method)
+            return spectral_radius(sampled_loop(disc, controller.n, controller.beta)[0])
+        except (np.linalg.LinAlgError, ValueError):
+            return math.inf
+
+    if rho(grid[0]) >= 1.0:
+        raise ValueError(f"loop already unstable at the smallest scanned Ts = {grid[0]:.3g} s")
+    first_bad = None
+    prev = grid[0]
+    for Ts in grid[1:]:
+        if rho(Ts) >= 1.0:
+            first_bad = Ts
+            break
+        prev = Ts
+    out = {"method": method, "scheme": controller.scheme, "scan": [float(lo), float(hi)]}
+    if first_bad is None:
+        out.update(max_stable_sample_time=math.inf, first_unstable_scanned=None)
+        return out
+    a, b = prev, first_bad
+    while (b - a) > rtol * a:
+        mid = 0.5 * (a + b)
+        if rho(mid) < 1.0:
+            a = mid
+        else:
+            b = mid
+    out.update(
+        max_stable_sample_time=float(a),
+        first_unstable_scanned=float(first_bad),
+        spectral_radius_below=rho(a),
+        spectral_radius_above=rho(b),
+        upper_bracket=b,
+    )
+    return out
