@@ -47,7 +47,81 @@ def _add_bode(sub):
     p.add_argument("--points", type=int, default=200, help="number of log-spaced frequencies")
     p.add_argument("--csv", help="write the magnitudes (dB) to this CSV file")
     p.add_argument("--png", help="write a Bode magnitude figure to this PNG file")
+    p.add_argument(
+        "--sample-time",
+        type=float,
+        metavar="TS",
+        help="add the sampled-data responses (controller at TS s, ZOH chain)",
+    )
+    p.add_argument(
+        "--discretization", choices=("zoh", "tustin", "euler", "direct"), default="tustin"
+    )
     p.set_defaults(func=_run_bode)
+
+
+def _add_discrete(sub):
+    p = sub.add_parser("discrete", help="sampled-data analysis on the nominal chain")
+    p.add_argument("--order", type=int, required=True, help="plant order n >= 1")
+    p.add_argument("--wn", type=float, required=True)
+    p.add_argument("--zeta", type=float, required=True)
+    p.add_argument("--eps", type=float, required=True)
+    p.add_argument("--eps-on", choices=("observer", "controller"), default="observer")
+    p.add_argument("--scheme", choices=("roeso_adrc", "dob_adrc"), required=True)
+    p.add_argument("--discretization", choices=("zoh", "tustin", "euler", "direct"), required=True)
+    p.add_argument("--beta", type=float, default=1.0, help="input gain (default 1)")
+    p.add_argument(
+        "--max-stable-ts",
+        action="store_true",
+        help="print the largest Ts below which the sampled loop is always stable",
+    )
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_run_discrete)
+
+
+def _run_discrete(args):
+    import json
+    import math
+
+    from .analysis import max_stable_sample_time
+    from .design import make_controller, tuning_from_bandwidth
+
+    if not args.max_stable_ts:
+        raise UsageError("nothing to do: give --max-stable-ts")
+    t = tuning_from_bandwidth(args.order, args.wn, args.zeta, args.eps, args.eps_on)
+    c = make_controller(args.scheme, args.order, args.beta, t)
+    r = max_stable_sample_time(c, args.discretization)
+    ts = r["max_stable_sample_time"]
+    if args.json:
+        print(
+            json.dumps(
+                json_safe(
+                    {
+                        **r,
+                        "max_stable_sample_time": ts if math.isfinite(ts) else None,
+                        "stable_over_whole_scan": not math.isfinite(ts),
+                        "order": args.order,
+                        "wn": args.wn,
+                        "zeta": args.zeta,
+                        "eps": args.eps,
+                        "eps_on": args.eps_on,
+                    }
+                ),
+                indent=2,
+            )
+        )
+    elif math.isfinite(ts):
+        print(
+            f"{args.scheme}, {args.discretization}: the sampled loop on the nominal chain is "
+            f"stable for every Ts < {ts:.6g} s (spectral radius "
+            f"{r['spectral_radius_below']:.6f} just below, {r['spectral_radius_above']:.6f} "
+            "just above)"
+        )
+    else:
+        print(
+            f"{args.scheme}, {args.discretization}: stable for every scanned Ts in "
+            f"[{r['scan'][0]:.3g}, {r['scan'][1]:.3g}] s"
+        )
+    return 0
 
 
 BODE_COLUMNS = (
@@ -82,8 +156,22 @@ def _run_bode(args):
         f"on {args.eps_on}",
     )
     table = np.column_stack([omega] + [fr.magnitude_db(name) for name in fr.names])
+    columns = BODE_COLUMNS
+    if args.sample_time is not None:
+        from .analysis.sampled import sampled_e_xi
+
+        extra = []
+        for scheme in ("roeso_adrc", "dob_adrc"):
+            h = sampled_e_xi(
+                scheme, args.order, tuning, args.sample_time, args.discretization, omega
+            )
+            name = f"e_xi_{scheme.replace('_adrc', '').replace('dob', 'dobadrc')}_sampled"
+            fr.responses[name] = h
+            extra.append(fr.magnitude_db(name))
+        table = np.column_stack([table] + extra)
+        columns = BODE_COLUMNS + ("e_xi_roeso_sampled_dB", "e_xi_dobadrc_sampled_dB")
     if args.csv:
-        _write_text(args.csv, _csv_text(BODE_COLUMNS, table))
+        _write_text(args.csv, _csv_text(columns, table))
     if args.png:
         fig = fr.plot()
         _save_figure(fig, args.png)
@@ -222,7 +310,58 @@ def _scenario_from_args(args):
         changes["disturbance"] = args.disturbance
     if getattr(args, "eps_on", None):
         changes["eps_on"] = args.eps_on
+    if getattr(args, "sample_time", None) is not None:
+        changes["sample_time"] = args.sample_time
+    if getattr(args, "discretization", None):
+        changes["discretization"] = args.discretization
+    for name in ("voltage_limit", "rate_limit"):
+        if getattr(args, name, None) is not None:
+            changes[name] = tuple(getattr(args, name))
+    if getattr(args, "delay", False):
+        changes["delay"] = True
+    if getattr(args, "observer_input", None):
+        changes["observer_input"] = args.observer_input
     return sc.replace(**changes) if changes else sc
+
+
+def _pair(text: str) -> list[float]:
+    vals = _float_list(text)
+    if len(vals) != 2:
+        raise argparse.ArgumentTypeError(f"expected two numbers E1,E2 (got {text!r})")
+    return vals
+
+
+def _add_sampling_options(p):
+    g = p.add_argument_group("sampled-data controllers")
+    g.add_argument(
+        "--sample-time",
+        type=float,
+        metavar="TS",
+        help="run the controllers sampled at TS seconds (zero-order hold)",
+    )
+    g.add_argument(
+        "--discretization",
+        choices=("zoh", "tustin", "euler", "direct"),
+        help="how the controllers are discretised (default: tustin)",
+    )
+    g.add_argument(
+        "--voltage-limit",
+        type=_pair,
+        metavar="E1MAX,E2MAX",
+        help="magnitude limits on the motor voltages [V]",
+    )
+    g.add_argument(
+        "--rate-limit",
+        type=_pair,
+        metavar="R1,R2",
+        help="slew-rate limits on the motor voltages [V/s]",
+    )
+    g.add_argument("--delay", action="store_true", help="one sample of computational delay")
+    g.add_argument(
+        "--observer-input",
+        choices=("applied", "command"),
+        help="what the observers read (default: the applied input)",
+    )
 
 
 def _add_reproduce(sub):
@@ -234,6 +373,7 @@ def _add_reproduce(sub):
     p.add_argument("--no-sweep", action="store_true", help="skip the beta robustness sweep")
     p.add_argument("--sweep-points", type=int, default=21, help="beta scales in [0.5, 1.5]")
     p.add_argument("--engine", choices=("fast", "reference"), default="fast")
+    _add_sampling_options(p)
     p.set_defaults(func=_run_reproduce)
 
 
@@ -297,6 +437,7 @@ def _add_sweep(sub):
     p.add_argument("--engine", choices=("fast", "reference"), default="fast")
     p.add_argument("--config", help="scenario TOML file")
     p.add_argument("--out", default="sweep_out", help="output folder (sweep.csv, summary.json)")
+    _add_sampling_options(p)
     p.set_defaults(func=_run_sweep)
 
 
@@ -446,7 +587,7 @@ def _save_figure(fig, path: str) -> None:
 
 
 # --------------------------------------------------------------------------------------- main
-_COMMANDS = [_add_bode, _add_crane, _add_reproduce, _add_sweep]
+_COMMANDS = [_add_bode, _add_discrete, _add_crane, _add_reproduce, _add_sweep]
 
 
 def build_parser() -> argparse.ArgumentParser:

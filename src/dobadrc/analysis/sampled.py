@@ -19,7 +19,7 @@ import numpy as np
 
 from ..design.discrete import DiscreteSystem, chain_zoh, discretize_controller
 
-__all__ = ["max_stable_sample_time", "sampled_loop", "spectral_radius"]
+__all__ = ["max_stable_sample_time", "sampled_e_xi", "sampled_loop", "spectral_radius"]
 
 
 def sampled_loop(disc: DiscreteSystem, n: int, beta: float):
@@ -119,4 +119,25 @@ def max_stable_sample_time(
         spectral_radius_above=rho(b),
         upper_bracket=b,
     )
+    return out
+
+
+def sampled_e_xi(
+    scheme: str, n: int, tuning, Ts: float, method: str, omega, beta: float = 1.0
+) -> np.ndarray:
+    """``e/xi`` of the sampled loop at ``z = exp(j w Ts)`` (xi held like the input).
+
+    NaN above the Nyquist frequency ``pi / Ts``.  Compare with the continuous eq 8 / 15.
+    """
+    from ..design import make_controller
+
+    c = make_controller(scheme, n, beta, tuning)
+    A, b, cvec = sampled_loop(discretize_controller(c, Ts, method), n, beta)
+    omega = np.asarray(omega, dtype=float)
+    out = np.full(omega.shape, np.nan, dtype=complex)
+    eye = np.eye(A.shape[0])
+    for k, w in enumerate(omega):
+        if w * Ts < math.pi:
+            z = np.exp(1j * w * Ts)
+            out[k] = cvec @ np.linalg.solve(z * eye - A, b)
     return out

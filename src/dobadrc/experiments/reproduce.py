@@ -7,6 +7,7 @@ are converged, runs the beta robustness sweep, and writes into ``out_dir``::
     fig2_bode.png       sensitivity functions (n = 4, wn = 1, zeta = 1, eps = 0.1, 0.2, 0.5)
     fig4_tracking.png   outputs with references, tracking errors and voltages, both schemes
     fig5_robustness.png ISE against beta scale, both outputs, both schemes
+    fig6_sampled.png    (with a sample time) ISE change against Ts for every discretisation
     sweep.csv           one row per sweep run
     report.md           the ISE table and the figures, readable on its own
 
@@ -153,6 +154,37 @@ def reproduce(
             plot_tracking([nominal[s] for s in SCHEMES], [SCHEME_LABELS[s] for s in SCHEMES]),
             os.path.join(tmp, "fig4_tracking.png"),
         )
+        sampled = None
+        if scenario.sample_time is not None:
+            from .sampled_study import plot_sampled_study, sampled_study
+
+            study = sampled_study(scenario)
+            cont = study["continuous"]
+            sampled = {
+                "sample_time": scenario.sample_time,
+                "discretization": scenario.discretization,
+                "voltage_limit": scenario.voltage_limit,
+                "rate_limit": scenario.rate_limit,
+                "delay": scenario.delay,
+                "observer_input": scenario.observer_input,
+                "continuous": cont,
+                "relative_ISE_change": {
+                    s: {
+                        k: (getattr(nominal[s], k) - cont[s][k]) / cont[s][k]
+                        for k in ("ISE_y1", "ISE_y2")
+                    }
+                    for s in SCHEMES
+                },
+                "study": study,
+            }
+            _savefig(
+                plot_sampled_study(study, scenario.sample_time),
+                os.path.join(tmp, "fig6_sampled.png"),
+            )
+            log(
+                f"sampled-data study done (Ts = {scenario.sample_time:g} s, "
+                f"{scenario.discretization})"
+            )
         rows = []
         if sweep:
             pts = grid_points(SCHEMES, np.linspace(0.5, 1.5, int(sweep_points)))
@@ -189,6 +221,8 @@ def reproduce(
             ],
             "elapsed_s": time.perf_counter() - t_start,
         }
+        if sampled is not None:
+            summary["sampled"] = sampled
         with open(os.path.join(tmp, "report.md"), "w") as fh:
             fh.write(_report(summary))
         with open(os.path.join(tmp, "summary.json"), "w") as fh:
@@ -197,6 +231,7 @@ def reproduce(
             "fig2_bode.png",
             "fig4_tracking.png",
             "fig5_robustness.png",
+            "fig6_sampled.png",
             "sweep.csv",
             "report.md",
             "summary.json",
@@ -289,5 +324,35 @@ def _report(summary) -> str:
                         cells.append(f"{r[key]:.4g}" + ("" if r["stable"] else " (unstable)"))
             lines.append(f"| {b:.3g} | " + " | ".join(cells) + " |")
         lines += ["", "![Fig. 5](fig5_robustness.png)", ""]
+    if "sampled" in summary:
+        from .sampled_study import study_table
+
+        smp = summary["sampled"]
+        lines += [
+            "## Sampled-data controllers",
+            "",
+            f"Controllers sampled at Ts = {smp['sample_time'] * 1e3:g} ms, discretisation "
+            f"`{smp['discretization']}`, voltage limits {smp['voltage_limit']}, rate limits "
+            f"{smp['rate_limit']}, delay {smp['delay']}, observers read the "
+            f"{smp['observer_input']} input. The results above are for this sampled loop; "
+            "the change of ISE against the continuous design:",
+            "",
+            "| scheme | ISE_y1 change | ISE_y2 change |",
+            "| --- | --- | --- |",
+        ]
+        for s in SCHEMES:
+            d = smp["relative_ISE_change"][s]
+            lines.append(
+                f"| {SCHEME_LABELS[s]} | {100 * d['ISE_y1']:+.3f} % | {100 * d['ISE_y2']:+.3f} % |"
+            )
+        lines += [
+            "",
+            "Every method, no limits (onset: linearised sampled loop at the operating point):",
+            "",
+            study_table(smp["study"]),
+            "",
+            "![Fig. 6](fig6_sampled.png)",
+            "",
+        ]
     lines.append(f"Elapsed: {summary['elapsed_s']:.1f} s.")
     return "\n".join(lines) + "\n"

@@ -259,7 +259,8 @@ class SimulationResult:
     stable : bool
         Completed, and the closed loop linearised at its operating point (the rest pose with
         the target flat outputs, see :func:`operating_point`) has all eigenvalues in the open
-        left half-plane (``spectral_abscissa < 0``).
+        left half-plane (``spectral_abscissa < 0``; for sampled-data loops the abscissa is
+        ``log(spectral radius)/Ts`` of the discrete closed loop).
     reached_target : bool
         End effector within 1 cm of the target at ``T``.
     t, states : numpy.ndarray or None
@@ -333,6 +334,16 @@ class SimulationResult:
             for ch, (e, v) in {"y1": ("e1", "E2"), "y2": ("e2", "E1")}.items():
                 for k, val in tracking_metrics(sig["t"], sig[e], sig[v]).items():
                     d[f"{k}_{ch}"] = val
+        sc = self.setup.scenario
+        if self.setup.sampled:
+            d.update(
+                sample_time=sc.sample_time,
+                discretization=sc.discretization,
+                voltage_limit=list(sc.voltage_limit) if sc.voltage_limit else None,
+                rate_limit=list(sc.rate_limit) if sc.rate_limit else None,
+                delay=sc.delay,
+                observer_input=sc.observer_input,
+            )
         d.update(self.extra)
         return d
 
@@ -460,11 +471,14 @@ def operating_point_abscissa(setup: RunSetup) -> float:
 
     The Jacobian is taken by central differences of the kernel's right-hand side (same
     code as the simulation) with the disturbance off and after the reference has settled;
-    ``inf`` when no operating point exists.
+    ``inf`` when no operating point exists.  Sampled-data loops use
+    :func:`sampled_operating_point_abscissa` (``log(spectral radius) / Ts``).
     """
     s = operating_point(setup)
     if s is None:
         return float("inf")
+    if setup.sampled:
+        return sampled_operating_point_abscissa(setup, s)
     g = setup.g.copy()
     g[K.G_DIST] = K.DIST_NONE
     t = setup.scenario.tf + 1.0
@@ -472,6 +486,95 @@ def operating_point_abscissa(setup: RunSetup) -> float:
     if not np.all(np.isfinite(J)):
         return float("nan")
     return float(np.max(np.linalg.eigvals(J).real))
+
+
+def sampled_operating_point_abscissa(setup: RunSetup, s_op: np.ndarray) -> float:
+    """``log(rho) / Ts`` of the sampled-data loop linearised at the operating point.
+
+    The plant (held inputs) is linearised by central differences of the kernel RHS and
+    discretised exactly (ZOH, matrix exponential); with the discrete controllers, the
+    optional one-sample delay and the algebraic loop through ``D`` it forms the discrete
+    closed loop, whose spectral radius ``rho`` must be < 1 (negative return value).
+    """
+    from scipy.linalg import expm
+
+    sc = setup.scenario
+    Ts = sc.sample_time
+    g = setup.g.copy()
+    g[K.G_DIST] = K.DIST_NONE
+    motors = int(g[K.G_MOTORS])
+    idx = np.arange(8 if motors == 2 else 6)
+    cv = setup.cv.copy()
+    # holding inputs at the operating point: the controllers' steady outputs
+    d1, d2 = setup.discrete
+    x1 = s_op[K.S_C1 : K.S_C1 + setup.systems[0].nstates]
+    x2 = s_op[K.S_C2 : K.S_C2 + setup.systems[1].nstates]
+    hold = []
+    for lin, x in ((setup.systems[0], x1), (setup.systems[1], x2)):
+        hold.append(lin.C[lin.index("u")] @ x)  # continuous steady state gives the same u
+    cv[K.CV_HOLD2], cv[K.CV_HOLD1] = hold[0], hold[1]
+    t = sc.tf + 1.0
+    f1 = np.empty(K.NS)
+    f2 = np.empty(K.NS)
+    n = idx.size
+    A = np.empty((n, n))
+    for col, i in enumerate(idx):
+        h = 1e-6 * max(1.0, abs(s_op[i]))
+        sp, sm = s_op.copy(), s_op.copy()
+        sp[i] += h
+        sm[i] -= h
+        K.loop_rhs(t, sp, f1, setup.p, cv, g, *setup.psi)
+        K.loop_rhs(t, sm, f2, setup.p, cv, g, *setup.psi)
+        A[:, col] = (f1[idx] - f2[idx]) / (2 * h)
+    B = np.empty((n, 2))  # columns: E2 (y1 channel), E1 (y2 channel)
+    for col, slot in enumerate((K.CV_HOLD2, K.CV_HOLD1)):
+        h = 1e-6 * max(1.0, abs(cv[slot]))
+        cp, cm = cv.copy(), cv.copy()
+        cp[slot] += h
+        cm[slot] -= h
+        K.loop_rhs(t, s_op, f1, setup.p, cp, g, *setup.psi)
+        K.loop_rhs(t, s_op, f2, setup.p, cm, g, *setup.psi)
+        B[:, col] = (f1[idx] - f2[idx]) / (2 * h)
+    M = expm(np.block([[A, B], [np.zeros((2, n + 2))]]) * Ts)
+    Phi, Gam = M[:n, :n], M[:n, n:]
+    C = np.zeros((2, n))
+    C[0, :3] = cv[K.CV_R1 : K.CV_R1 + 3]
+    C[1, :3] = cv[K.CV_R3 : K.CV_R3 + 3]
+    ctrls = (d1, d2)
+    m1, m2 = d1.nstates, d2.nstates
+    delay = sc.delay
+    N = n + m1 + m2 + (2 if delay else 0)
+    Acl = np.zeros((N, N))
+    off = (n, n + m1)
+    pend = (n + m1 + m2, n + m1 + m2 + 1)
+    for ch, d in enumerate(ctrls):
+        o, m = off[ch], d.nstates
+        de, du = d.D[0, 0], d.D[0, 1]
+        # u_cmd = cx . x + ce . x_p (+ du * p with delay), u_app = u_cmd or p
+        row_cmd = np.zeros(N)
+        if delay:
+            row_cmd[o : o + m] = d.C[0]
+            row_cmd[:n] = de * C[ch]
+            row_cmd[pend[ch]] = du
+            row_app = np.zeros(N)
+            row_app[pend[ch]] = 1.0
+        else:
+            g_ = 1.0 / (1.0 - du)
+            row_cmd[o : o + m] = g_ * d.C[0]
+            row_cmd[:n] = g_ * de * C[ch]
+            row_app = row_cmd
+        row_obs = row_cmd if sc.observer_input == "command" else row_app
+        Acl[:n] += np.outer(Gam[:, ch], row_app)
+        Acl[o : o + m, o : o + m] += d.Phi
+        Acl[o : o + m, :n] += np.outer(d.Gamma[:, 0], C[ch])
+        Acl[o : o + m] += np.outer(d.Gamma[:, 1], row_obs)
+        if delay:
+            Acl[pend[ch]] = row_cmd
+    Acl[:n, :n] += Phi
+    if not np.all(np.isfinite(Acl)):
+        return float("nan")
+    rho = float(np.max(np.abs(np.linalg.eigvals(Acl))))
+    return float(np.log(rho) / Ts) if rho > 0 else -float("inf")
 
 
 def finish(setup, engine, code, t_end, s_final, t=None, states=None, n_rhs=0, message=None):
