@@ -395,9 +395,10 @@ class SimulationResult:
         out["E1_ff"] = st.cv[K.CV_FF2] * refs[:, 3]
         out["x"], out["th1"], out["th2"] = q[:, 0], q[:, 1], q[:, 2]
         out["X"], out["Y"] = end_effector(st.p, q)
+        realisations = st.discrete if st.sampled else st.systems  # (C, D) of the estimates
         for ch, lin, off, e, u in (
-            ("y1", st.systems[0], K.S_C1, "e1", "u1"),
-            ("y2", st.systems[1], K.S_C2, "e2", "u2"),
+            ("y1", realisations[0], K.S_C1, "e1", "u1"),
+            ("y2", realisations[1], K.S_C2, "e2", "u2"),
         ):
             xc = self.states[:, off : off + lin.nstates]
             w = np.column_stack([out[e], out[u]])
@@ -715,6 +716,9 @@ def _run_reference_sampled(setup: RunSetup, record: bool, rtol, atol):
         y1s, y1s2, y2s, y2s4 = K.references(tk, cv, setup.g, *setup.psi)
         e = (r1 @ s[:3] - y1s, r3 @ s[:3] - y2s)
         ff = (cv[K.CV_FF1] * y1s2, cv[K.CV_FF2] * y2s4)  # (E2*, E1*)
+        s = s.copy()  # the controller slots carry x_k over [t_k, t_k+1), as in the kernel
+        s[K.S_C1 : K.S_C1 + ctrl[0].x.size] = ctrl[0].x
+        s[K.S_C2 : K.S_C2 + ctrl[1].x.size] = ctrl[1].x
         lim = (vl[1], vl[0])
         rate = (rl[1], rl[0])
         E = [0.0, 0.0]
@@ -733,7 +737,6 @@ def _run_reference_sampled(setup: RunSetup, record: bool, rtol, atol):
         E_prev = E
         cv[K.CV_HOLD2], cv[K.CV_HOLD1] = E[0], E[1]
         holds[k] = (E[1], E[0], cmds[1], cmds[0])
-        s[K.S_C1 : K.S_C1 + ctrl[0].x.size] = 0.0  # record-only slots: state before update
         inner = [tk] + [b for b in breaks if tk < b < t_next] + [t_next]
         for a, b in zip(inner[:-1], inner[1:], strict=True):
             sol = solve_ivp(
