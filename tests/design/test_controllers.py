@@ -199,3 +199,17 @@ def test_order_mismatch_and_bad_scheme():
         ROESOADRC(2, 1.0, "tuning")  # type: ignore[arg-type]
     assert isinstance(make_controller("dob_adrc", 2, 1.0, t), DOBADRC)
     assert Tuning(t.p_o, t.p_c).n == 2
+
+
+def test_named_transfer_and_estimate_sensitivities():
+    # LinearSystem.transfer (ss2tf) against the frequency response of the same realisation,
+    # and z/xi of every design on the nominal loop against its z_xi() formula (eq 12)
+    t = tuning_from_bandwidth(2, 1.0, 1.0, 0.4)
+    s = 1j * OMEGA
+    for ctrl, zname in ((ROESOADRC(2, 2.0, t), "z"), (DOBADRC(2, 2.0, t), "z_do")):
+        loop = nominal_loop(ctrl)
+        tf = loop.transfer(zname, "xi")
+        H = loop.frequency_response(OMEGA)[:, loop.index(zname), 0]
+        assert rel_err(tf(s), H) < 1e-8
+        assert rel_err(H, ctrl.z_xi()(s)) < RTOL
+    assert rel_err(DisturbanceObserver(2, 2.0, t).z_xi()(s), ROESOADRC(2, 2.0, t).L()(s)) == 0

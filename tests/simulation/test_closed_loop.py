@@ -17,16 +17,13 @@ def _steady_amplitude(t, e, w, t_from):
     return np.hypot(c[0], c[1])
 
 
-@pytest.mark.parametrize("scheme", SCHEMES)
-@pytest.mark.parametrize("w", [0.5, 2.0, 8.0])
-def test_linear_regime_y1_matches_design_sensitivity(scheme, w):
-    # Crane held upright (target = initial pose), no motors, a 1 N sine force on the cart:
-    # to first order y1'' = F exactly (eq 25), so |e1| / |xi| = |e/xi(j w)| of eq 8 / eq 15.
+def _linear_regime(scheme, w, amplitude):
+    """Crane held upright (target = initial pose), no motors, a small sine force/torque."""
     sc = Scenario(
         with_motors=False,
         disturbance="force",
         waveform="sine",
-        sine_amplitude=(1.0, 0.0),
+        sine_amplitude=amplitude,
         sine_omega=w,
         target=(0.0, 3.5),
         tf=2.0,
@@ -34,7 +31,15 @@ def test_linear_regime_y1_matches_design_sensitivity(scheme, w):
         solver=SolverSettings(output_dt=0.005),
     )
     r = simulate(sc, scheme)
-    s = r.signals()
+    return r, r.signals()
+
+
+@pytest.mark.parametrize("scheme", SCHEMES)
+@pytest.mark.parametrize("w", [0.5, 2.0, 8.0])
+def test_linear_regime_y1_matches_design_sensitivity(scheme, w):
+    # A 1 N sine force on the cart: to first order y1'' = F exactly (eq 25), so
+    # |e1| / |xi| = |e/xi(j w)| of eq 8 / eq 15 (measured agreement: 1e-10).
+    r, s = _linear_regime(scheme, w, (1.0, 0.0))
     assert np.max(np.abs(s["th1"])) < 1e-4  # small motions: the linear regime
     amp = _steady_amplitude(s["t"], s["e1"], w, 25.0)
     pred = abs(r.setup.controllers[0].e_xi()(1j * w)) * 1.0  # beta11 = 1 without motors
@@ -43,23 +48,12 @@ def test_linear_regime_y1_matches_design_sensitivity(scheme, w):
 
 @pytest.mark.parametrize("scheme", SCHEMES)
 def test_linear_regime_y2_low_frequency(scheme):
-    # y2'''' = beta22 tau + (state terms of eq 25); a torque sine d enters as xi2 = beta22 d.
-    # The state terms (the lumped linear dynamics) matter above the loop bandwidth, so the
-    # check holds at low frequency only (measured: 0.5 % at 0.5 rad/s, 9 % at 2 rad/s).
+    # fourth derivative of y2 = beta22 tau + (state terms of eq 25); a torque sine d enters
+    # as xi2 = beta22 d. The state terms (the lumped linear dynamics) matter above the loop
+    # bandwidth, so the check holds at low frequency only (measured: 0.5 % at 0.5 rad/s,
+    # 9 % at 2 rad/s).
     w = 0.5
-    sc = Scenario(
-        with_motors=False,
-        disturbance="force",
-        waveform="sine",
-        sine_amplitude=(0.0, 1.0),
-        sine_omega=w,
-        target=(0.0, 3.5),
-        tf=2.0,
-        T=40.0,
-        solver=SolverSettings(output_dt=0.005),
-    )
-    r = simulate(sc, scheme)
-    s = r.signals()
+    r, s = _linear_regime(scheme, w, (0.0, 1.0))
     amp = _steady_amplitude(s["t"], s["e2"], w, 25.0)
     pred = abs(r.setup.controllers[1].e_xi()(1j * w)) * r.setup.betas[1]
     assert amp == pytest.approx(pred, rel=1e-2)

@@ -18,7 +18,7 @@ and returns a :class:`SimulationResult`.
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -276,7 +276,6 @@ class SimulationResult:
     states: np.ndarray | None = None
     n_rhs: int = 0
     spectral_abscissa: float = float("nan")
-    extra: dict = field(default_factory=dict)
     holds: np.ndarray | None = None  # sampled mode: per sample (E1, E2, u1_cmd, u2_cmd)
 
     @property
@@ -344,7 +343,6 @@ class SimulationResult:
                 delay=sc.delay,
                 observer_input=sc.observer_input,
             )
-        d.update(self.extra)
         return d
 
     def signals(self) -> dict:
