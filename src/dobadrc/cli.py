@@ -422,7 +422,8 @@ def _add_sweep(sub):
         action="append",
         default=[],
         metavar="NAME=START:STOP:NUM",
-        help="grid over a crane parameter (repeatable)",
+        help="grid over a parameter of the simulated crane (repeatable); "
+        "the controllers keep the nominal model",
     )
     p.add_argument("--monte-carlo", type=int, metavar="N", help="N random cranes")
     p.add_argument("--seed", type=int, default=0)
