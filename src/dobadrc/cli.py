@@ -9,6 +9,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from ._json import json_safe
+
 __all__ = ["main", "UsageError"]
 
 
@@ -530,19 +532,6 @@ def _run_sweep(args):
         f"wrote {args.out}/sweep.csv"
     )
     return 0
-
-
-def json_safe(obj):
-    """Replace non-finite floats by None (strict JSON), recursively."""
-    import math
-
-    if isinstance(obj, float):
-        return obj if math.isfinite(obj) else None
-    if isinstance(obj, dict):
-        return {k: json_safe(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [json_safe(v) for v in obj]
-    return obj
 
 
 # ------------------------------------------------------------------------------------ helpers

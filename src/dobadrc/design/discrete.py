@@ -354,6 +354,10 @@ class DiscreteController:
             raise ValueError(f"rate limit must be > 0 (got {rate})")
         if observer_input not in ("applied", "command"):
             raise ValueError("observer_input must be 'applied' or 'command'")
+        if system.D[0, 1] >= 1.0:
+            raise ValueError(
+                f"algebraic loop gain D_u = {system.D[0, 1]} >= 1 has no unique solution"
+            )
         self.system = system
         self.u_min, self.u_max, self.rate = float(u_min), float(u_max), float(rate)
         self.delay = bool(delay)
@@ -431,10 +435,9 @@ class DiscreteController:
 def solve_limited(base: float, d_u: float, lo: float, hi: float):
     """Solve ``u_cmd = base + d_u sat(u_cmd)``, ``u_app = clip(u_cmd, lo, hi)`` exactly.
 
-    Unique for ``d_u < 1`` (the map is monotone); returns ``(u_cmd, u_app)``.
+    Unique for ``d_u < 1`` (the map is monotone; callers check it once per controller);
+    returns ``(u_cmd, u_app)``.  Pure arithmetic: the compiled sampled kernel uses it too.
     """
-    if d_u >= 1.0:
-        raise ValueError(f"algebraic loop gain D_u = {d_u} >= 1 has no unique solution")
     u = base / (1.0 - d_u)
     if lo <= u <= hi:
         return u, u

@@ -26,6 +26,7 @@ import time
 
 import numpy as np
 
+from .._json import json_safe
 from ..simulation import Scenario, grid_points, run_sweep, simulate
 from ..simulation.plotting import plot_tracking
 
@@ -226,7 +227,7 @@ def reproduce(
         with open(os.path.join(tmp, "report.md"), "w") as fh:
             fh.write(_report(summary))
         with open(os.path.join(tmp, "summary.json"), "w") as fh:
-            json.dump(_json_safe(summary), fh, indent=2, allow_nan=False)
+            json.dump(json_safe(summary), fh, indent=2, allow_nan=False)
         for name in (
             "fig2_bode.png",
             "fig4_tracking.png",
@@ -245,17 +246,6 @@ def reproduce(
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     return summary
-
-
-def _json_safe(obj):
-    """Non-finite floats become null so that summary.json is strict JSON."""
-    if isinstance(obj, float):
-        return obj if np.isfinite(obj) else None
-    if isinstance(obj, dict):
-        return {k: _json_safe(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_json_safe(v) for v in obj]
-    return obj
 
 
 def _report(summary) -> str:

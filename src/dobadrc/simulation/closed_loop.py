@@ -24,6 +24,7 @@ import numpy as np
 
 from ..design import SCHEMES, make_controller
 from ..plants import PARAM_NAMES, end_effector, flat_output_rows, input_gains, rest_pose
+from ..plants.crane import P_G, P_K, P_KM1, P_KM2, P_LC2, P_M2, P_RT
 from ..trajectory import bezier_psi_coefficients
 from . import kernel as K
 from .metrics import tracking_metrics
@@ -430,7 +431,7 @@ def operating_point(setup: RunSetup):
     p = setup.p
     r1, r3 = setup.cv[K.CV_R1 : K.CV_R1 + 3], setup.cv[K.CV_R3 : K.CV_R3 + 3]
     y1f, y2f = setup.y_final
-    bgk = p[2] * p[10] * p[5] / p[7]  # m2 g lc2 / k (PARAM_NAMES order)
+    bgk = p[P_M2] * p[P_G] * p[P_LC2] / p[P_K]  # m2 g lc2 / k
 
     def pose(th2):
         th1 = th2 - bgk * np.sin(th2)
@@ -454,7 +455,7 @@ def operating_point(setup: RunSetup):
     s = np.zeros(K.NS)
     s[:3] = q
     if motors == 2:
-        s[6], s[7] = hold["tau"] / p[12], hold["F"] * p[11] / p[17]  # i = torque / k_m
+        s[6], s[7] = hold["tau"] / p[P_KM1], hold["F"] * p[P_RT] / p[P_KM2]  # i = T/k_m
     for lin, off, u in ((setup.systems[0], K.S_C1, u1), (setup.systems[1], K.S_C2, u2)):
         iu = lin.index("u")
         c = lin.C[iu]
@@ -513,18 +514,10 @@ def sampled_operating_point_abscissa(setup: RunSetup, s_op: np.ndarray) -> float
         hold.append(lin.C[lin.index("u")] @ x)  # continuous steady state gives the same u
     cv[K.CV_HOLD2], cv[K.CV_HOLD1] = hold[0], hold[1]
     t = sc.tf + 1.0
+    A = K.loop_jacobian(t, s_op, idx, setup.p, cv, g, *setup.psi)
+    n = idx.size
     f1 = np.empty(K.NS)
     f2 = np.empty(K.NS)
-    n = idx.size
-    A = np.empty((n, n))
-    for col, i in enumerate(idx):
-        h = 1e-6 * max(1.0, abs(s_op[i]))
-        sp, sm = s_op.copy(), s_op.copy()
-        sp[i] += h
-        sm[i] -= h
-        K.loop_rhs(t, sp, f1, setup.p, cv, g, *setup.psi)
-        K.loop_rhs(t, sm, f2, setup.p, cv, g, *setup.psi)
-        A[:, col] = (f1[idx] - f2[idx]) / (2 * h)
     B = np.empty((n, 2))  # columns: E2 (y1 channel), E1 (y2 channel)
     for col, slot in enumerate((K.CV_HOLD2, K.CV_HOLD1)):
         h = 1e-6 * max(1.0, abs(cv[slot]))

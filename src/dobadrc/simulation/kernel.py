@@ -24,6 +24,7 @@ import math
 import numba
 import numpy as np
 
+from ..design.discrete import solve_limited
 from ..plants.crane import crane_accelerations, motor_forces
 
 NC1, NC2 = 4, 8
@@ -71,6 +72,7 @@ INJECT_VOLTAGE, INJECT_FORCE = 0, 1
 _jit = numba.njit(cache=True, fastmath=False, error_model="numpy")
 _jit_inline = numba.njit(cache=True, fastmath=False, error_model="numpy", inline="always")
 _acc = _jit_inline(crane_accelerations)
+_limited = _jit_inline(solve_limited)
 _motor = _jit_inline(motor_forces)
 
 
@@ -373,6 +375,43 @@ def advance(
 
 
 @_jit
+def segment(
+    t, t_end, h, s, K, tmp, snew, t_out, out, k_out, p, cv, g, c0, c2, c4, rtol, atol, steps_left
+):
+    """Integrate a smooth stretch ``[t, t_end]``: fresh ``f(t, s)``, then :func:`advance`.
+
+    ``h <= 0`` asks for a new initial step; otherwise the proposal ``h`` is carried on (the
+    sampled driver keeps it across samples).  Returns like :func:`advance` (``n_rhs``
+    includes the fresh evaluation).
+    """
+    loop_rhs(t, s, K[0], p, cv, g, c0, c2, c4)
+    if h <= 0.0:
+        h = _initial_step(s, K[0], rtol, atol, t_end - t)
+    status, t, h, k_out, nr, ns = advance(
+        t,
+        t_end,
+        h,
+        s,
+        K,
+        tmp,
+        snew,
+        t_out,
+        out,
+        k_out,
+        p,
+        cv,
+        g,
+        c0,
+        c2,
+        c4,
+        rtol,
+        atol,
+        steps_left,
+    )
+    return status, t, h, k_out, nr + 1, ns
+
+
+@_jit
 def _record_start(t, s, t_out, out, k_out):
     while k_out < out.shape[0] and t_out[k_out] <= t:
         out[k_out, :] = s
@@ -400,13 +439,10 @@ def integrate(s0, t_breaks, t_out, p, cv, g, c0, c2, c4, rtol, atol, max_steps, 
     k_out = _record_start(t, s, t_out, out, 0)
     for seg in range(t_breaks.size - 1):
         t_end = t_breaks[seg + 1]
-        loop_rhs(t, s, K[0], p, cv, g, c0, c2, c4)
-        n_rhs += 1
-        h = _initial_step(s, K[0], rtol, atol, t_end - t)
-        status, t, h, k_out, nr, ns = advance(
+        status, t, h, k_out, nr, ns = segment(
             t,
             t_end,
-            h,
+            0.0,
             s,
             K,
             tmp,
@@ -429,16 +465,6 @@ def integrate(s0, t_breaks, t_out, p, cv, g, c0, c2, c4, rtol, atol, max_steps, 
         if status != STATUS_OK:
             return status, t, s, n_rhs, n_steps
     return STATUS_OK, t, s, n_rhs, n_steps
-
-
-@_jit
-def _limited(base, d_u, lo, hi):
-    """Exact solution of ``u_cmd = base + d_u clip(u_cmd, lo, hi)``: ``(u_cmd, u_app)``."""
-    u = base / (1.0 - d_u)
-    if lo <= u <= hi:
-        return u, u
-    ua = hi if u > hi else lo
-    return base + d_u * ua, ua
 
 
 @_jit
@@ -546,11 +572,7 @@ def integrate_sampled(
             while nb < t_breaks.size - 1 and t_breaks[nb] <= t:
                 nb += 1
             t_seg = min(t_next, t_breaks[nb]) if nb < t_breaks.size else t_next
-            loop_rhs(t, s, K[0], p, cv, g, c0, c2, c4)
-            n_rhs += 1
-            if h <= 0.0:
-                h = _initial_step(s, K[0], rtol, atol, t_seg - t)
-            status, t, h, k_out, nr, ns = advance(
+            status, t, h, k_out, nr, ns = segment(
                 t,
                 t_seg,
                 h,
