@@ -34,6 +34,7 @@ from .._validation import check_positive
 from .dob import compose_dob_adrc
 from .linear import LinearSystem
 from .polynomials import Tuning
+from .sample_step import sample_bounds, sample_step, solve_limited
 
 __all__ = [
     "DISCRETIZATIONS",
@@ -43,6 +44,7 @@ __all__ = [
     "direct_design",
     "discretize",
     "discretize_controller",
+    "solve_limited",
 ]
 
 DISCRETIZATIONS = ("zoh", "tustin", "euler", "direct")
@@ -397,13 +399,6 @@ class DiscreteController:
         self.x = np.linalg.lstsq(M, rhs, rcond=None)[0]
         self.u_prev = self.pending = float(u0)
 
-    def _bounds(self, u_min, u_max):
-        lo, hi = max(self.u_min, u_min), min(self.u_max, u_max)
-        if math.isfinite(self.rate):
-            lo = max(lo, self.u_prev - self.rate * self.Ts)
-            hi = min(hi, self.u_prev + self.rate * self.Ts)
-        return lo, hi
-
     def step(
         self, e: float, u_applied: float | None = None, u_min=-math.inf, u_max=math.inf
     ) -> float:
@@ -411,35 +406,23 @@ class DiscreteController:
 
         ``u_applied`` overrides the applied input (e.g. measured at the actuator); otherwise it
         is the command limited to ``[u_min, u_max]`` (extra, per-sample limits such as
-        ``limit - feedforward``), the object's limits and its rate limit.
+        ``limit - feedforward``), the object's limits and its rate limit.  The arithmetic is
+        :func:`~dobadrc.design.sample_step.sample_step`, the one the engine compiles.
         """
         S = self.system
-        d_e, d_u = S.D[0, 0], S.D[0, 1]
-        base = S.C[0] @ self.x + d_e * e
-        if self.delay:
-            u_cmd = base + d_u * self.pending
-            u_app = self.pending if u_applied is None else float(u_applied)
-            self.pending = u_cmd
-        elif u_applied is not None:
-            u_app = float(u_applied)
-            u_cmd = base + d_u * u_app
+        if u_applied is not None:
+            lo = hi = float(u_applied)
         else:
-            lo, hi = self._bounds(u_min, u_max)
-            u_cmd, u_app = solve_limited(base, d_u, lo, hi)
-        u_obs = u_app if self.observer_input == "applied" else u_cmd
-        self.x = S.Phi @ self.x + S.Gamma @ np.array([e, u_obs])
+            lo, hi = sample_bounds(
+                max(self.u_min, u_min), min(self.u_max, u_max), self.rate, self.Ts, self.u_prev, 0.0
+            )
+        x_next = np.empty_like(self.x)
+        u_cmd, u_app, self.pending = sample_step(
+            S.Phi, S.Gamma, S.C[0], S.D[0], self.x, x_next, self.x.size, float(e), lo, hi,
+            self.pending, self.delay, self.observer_input == "command",
+        )
+        self.x = x_next
         self.u_prev = float(u_app)
         return float(u_cmd)
 
 
-def solve_limited(base: float, d_u: float, lo: float, hi: float):
-    """Solve ``u_cmd = base + d_u sat(u_cmd)``, ``u_app = clip(u_cmd, lo, hi)`` exactly.
-
-    Unique for ``d_u < 1`` (the map is monotone; callers check it once per controller);
-    returns ``(u_cmd, u_app)``.  Pure arithmetic: the compiled sampled kernel uses it too.
-    """
-    u = base / (1.0 - d_u)
-    if lo <= u <= hi:
-        return u, u
-    u_app = hi if u > hi else lo
-    return base + d_u * u_app, u_app

@@ -144,6 +144,10 @@ class DOBADRC(_ChannelDesign):
         self.do = DisturbanceObserver(n, beta, tuning)
         self.inner = ROESOADRC(n, beta, tuning)
 
+    def with_beta(self, beta: float) -> DOBADRC:
+        """The same design (wiring included) for another input gain ``beta``."""
+        return DOBADRC(self.n, beta, self.tuning, self.inner_observer_input)
+
     def system(self, prefix: str = "") -> LinearSystem:
         """Realisation with inputs ``(e, u_applied)``, outputs ``(u, z_do, zeta_hat)``."""
         return compose_dob_adrc(

@@ -80,6 +80,10 @@ class _ChannelDesign:
         self.beta = check_nonzero(beta, "beta")
         self.tuning = tuning
 
+    def with_beta(self, beta: float):
+        """The same design for another input gain ``beta`` (eq 35's scaled controllers)."""
+        return type(self)(self.n, beta, self.tuning)
+
     # --- polynomials -------------------------------------------------------------------------
     @property
     def lambdas(self) -> np.ndarray:

@@ -1,5 +1,1 @@
-"""Experiments: the paper's reproduction (section III) end to end."""
-
-from .reproduce import reproduce
-
-__all__ = ["reproduce"]
+"""Experiments built on the engine: the paper's crane reproduction and studies."""

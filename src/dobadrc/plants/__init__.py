@@ -1,5 +1,8 @@
-"""Plants: the flexible moving crane with DC motors (paper section III) and its pieces."""
+"""Plants: the :class:`Plant` type every engine runs, its constructors, and the built-in
+library (the paper's crane with its DC motors, a pendulum, a DC motor, a two-mass drive and
+the integrator chain).  Plants know nothing of controllers or engines."""
 
+from .base import Plant, PlantCompileWarning
 from .crane import (
     PARAM_NAMES,
     CraneParams,
@@ -16,20 +19,34 @@ from .crane import (
     rest_pose,
     state_derivative,
 )
+from .crane_plant import crane_plant
+from .library import BUILTIN, chain, dc_motor, pendulum, two_mass
+from .lti import lti_matrices
+
+BUILTIN = {**BUILTIN, "crane": crane_plant}
 
 __all__ = [
+    "BUILTIN",
     "CraneParams",
     "PARAM_NAMES",
+    "Plant",
+    "PlantCompileWarning",
+    "chain",
     "crane_accelerations",
-    "motor_forces",
+    "crane_plant",
+    "dc_motor",
     "end_effector",
     "flat_output_rows",
     "holding_inputs",
     "input_gains",
     "kinetic_energy",
     "linearize",
+    "lti_matrices",
+    "motor_forces",
+    "pendulum",
     "potential_energy",
     "potential_hessian",
     "rest_pose",
     "state_derivative",
+    "two_mass",
 ]

@@ -1,24 +1,21 @@
-"""Simulation: the closed loop on the crane, its engines, metrics and sweeps."""
+"""Simulation: the generic closed loop (plant + channels), its compiled and reference
+engines, results, stability and sweeps."""
 
-from .closed_loop import ENGINES, RunSetup, SimulationResult, build_run, simulate
+from .arrays import RunSetup, build
+from .engines import ENGINES, run_batch, simulate
+from .loop import Channel, Scenario, SolverSettings
 from .metrics import tracking_metrics
-from .scenario import ChannelTuning, Scenario, SolverSettings, load_scenario
-from .sweep import SweepPoint, beta_grid, grid_points, monte_carlo_points, run_sweep
+from .result import SimulationResult
 
 __all__ = [
     "ENGINES",
-    "ChannelTuning",
+    "Channel",
     "RunSetup",
     "Scenario",
     "SimulationResult",
     "SolverSettings",
-    "SweepPoint",
-    "beta_grid",
-    "build_run",
-    "grid_points",
-    "load_scenario",
-    "monte_carlo_points",
-    "run_sweep",
+    "build",
+    "run_batch",
     "simulate",
     "tracking_metrics",
 ]

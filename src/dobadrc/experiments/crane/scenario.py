@@ -1,14 +1,17 @@
-"""Scenario: every setting of one closed-loop crane experiment (SPEC section 2), with TOML I/O.
+"""CraneScenario: every setting of the paper's crane experiment (SPEC section 2), with TOML
+I/O, and its translation into the generic engine's :class:`~dobadrc.simulation.Scenario`.
 
 Defaults are SPEC's: y1 loop n = 2 with (wn, zeta, eps) = (4, 1, 0.2), y2 loop n = 4 with
 (12, 1.5, 0.3); Bezier references from rest at q = 0 to the rest pose with end effector
 (2.5, 2.5) m over t0 = 1 s .. tf = 6 s, simulated to T = 12 s; disturbances added to the
-motor voltages; Table I crane with its DC motors (inductance neglected).
+generalised forces F and tau (SPEC, revised: the reading that reproduces Fig. 5; the
+voltage injection of the first release is ``disturbance = "voltage"``); Table I crane with
+its DC motors (inductance neglected).
 
 A TOML file sets any subset (unknown keys are errors that name the field)::
 
     eps_on = "observer"        # or "controller"
-    disturbance = "voltage"    # "force" | "none"
+    disturbance = "force"      # "voltage" | "none"
     beta_scale = 1.0
     t0 = 1.0
     tf = 6.0
@@ -48,18 +51,22 @@ from __future__ import annotations
 import functools
 import math
 import tomllib
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import asdict, astuple, dataclass, field, fields, replace
 
-from ..design import tuning_from_bandwidth
-from ..plants import PARAM_NAMES, CraneParams
+import numpy as np
 
-__all__ = ["ChannelTuning", "Scenario", "SolverSettings", "load_scenario"]
+from ...design import DISCRETIZATIONS, tuning_from_bandwidth
+from ...disturbances import Sine, SpecWaveform, Tabulated
+from ...plants import PARAM_NAMES, CraneParams, crane_plant, flat_output_rows, input_gains
+from ...plants import rest_pose as _rest_pose
+from ...references import RestToRest
+from ...simulation import Channel, Scenario, SolverSettings
+from ...simulation.loop import DEFAULT_DISCRETIZATION
 
-DISTURBANCE_MODES = ("voltage", "force", "none")
+__all__ = ["ChannelTuning", "CraneScenario", "load_scenario", "nominal_model"]
+
+DISTURBANCE_MODES = ("force", "voltage", "none")
 WAVEFORMS = ("spec", "sine", "function")
-DISCRETIZATIONS = ("zoh", "tustin", "euler", "direct")
-#: chosen from the measurements in the README (closest to the continuous design on the crane)
-DEFAULT_DISCRETIZATION = "tustin"
 
 
 @dataclass(frozen=True)
@@ -81,17 +88,7 @@ def _tuning(n, wn, zeta, eps, eps_on):
 
 
 @dataclass(frozen=True)
-class SolverSettings:
-    """Integrator tolerances and the sampling of recorded time series [s]."""
-
-    rtol: float = 1e-8
-    atol: float = 1e-8
-    output_dt: float = 0.01
-    max_steps: int = 2_000_000
-
-
-@dataclass(frozen=True)
-class Scenario:
+class CraneScenario:
     """One closed-loop experiment on the crane; see the module docstring for every field.
 
     ``beta_scale`` multiplies the controllers' input gains everywhere they appear
@@ -112,7 +109,7 @@ class Scenario:
     y1: ChannelTuning = ChannelTuning(4.0, 1.0, 0.2)
     y2: ChannelTuning = ChannelTuning(12.0, 1.5, 0.3)
     eps_on: str = "observer"
-    disturbance: str = "voltage"
+    disturbance: str = "force"
     beta_scale: float = 1.0
     t0: float = 1.0
     tf: float = 6.0
@@ -202,7 +199,64 @@ class Scenario:
             return 0
         return 2 if self.motor_inductance else 1
 
-    def replace(self, **changes) -> Scenario:
+    def plant(self, crane: CraneParams | None = None):
+        """The simulated crane as a generic :class:`~dobadrc.plants.Plant` (outputs from the
+        nominal model)."""
+        return _plant(crane or self.crane, self.motor_model, self.nominal, self.target)
+
+    def to_scenario(self, scheme: str = "dob_adrc", crane: CraneParams | None = None) -> Scenario:
+        """This experiment in the generic engine: the crane plant, two channels, the
+        disturbances.
+
+        ``y1`` (n = 2) drives ``E2`` (``F`` without motors), ``y2`` (n = 4) drives ``E1``
+        (``tau``); betas from the nominal model (eq 25, 28) times ``beta_scale``; the SPEC
+        disturbances enter ``F_ext``/``tau_ext`` (``force``) or ``E2``/``E1`` (``voltage``).
+        """
+        gains, y_f = nominal_model(self.nominal, self.target)
+        motors = self.motor_model
+        b1, b2 = (
+            (gains["beta11_star"], gains["beta22_star"]) if motors else (1.0, gains["beta22"])
+        )
+        in1, in2 = (1, 0) if motors else (0, 1)  # inputs driven by y1, y2
+        f1, f2 = (2, 3) if motors else (0, 1)  # generalised-force inputs
+        vl = self.voltage_limit or (None, None)
+        rl = self.rate_limit or (None, None)
+        common = dict(
+            scheme=scheme,
+            eps_on=self.eps_on,
+            beta_scale=self.beta_scale,
+            sample_time=self.sample_time,
+            discretization=self.discretization,
+            delay=self.delay,
+            observer_input=self.observer_input,
+        )
+        chans = (
+            Channel(0, in1, 2, beta=b1, tuning=astuple(self.y1), name="y1",
+                    reference=RestToRest(0.0, y_f[0], self.t0, self.tf, 4),
+                    limit=vl[1], rate_limit=rl[1], **common),
+            Channel(1, in2, 4, beta=b2, tuning=astuple(self.y2), name="y2",
+                    reference=RestToRest(0.0, y_f[1], self.t0, self.tf, 4),
+                    limit=vl[0], rate_limit=rl[0], **common),
+        )  # fmt: skip
+        d1, d2 = (f1, f2) if self.disturbance == "force" else (in1, in2)
+        if self.disturbance == "none":
+            dist = ()
+        elif self.waveform == "spec":  # xi_ex1 = 10 w + 5 [t >= 5], xi_ex2 = w + 0.5 [t >= 5]
+            dist = (SpecWaveform(d1, 10.0, 5.0, 5.0), SpecWaveform(d2, 1.0, 0.5, 5.0))
+        elif self.waveform == "sine":
+            a1, a2 = self.sine_amplitude
+            dist = (Sine(d1, a1, self.sine_omega), Sine(d2, a2, self.sine_omega))
+        else:
+            fn = self.disturbance_function
+            dist = (
+                Tabulated(d1, lambda t: _row(fn, t, 0), self.table_dt),
+                Tabulated(d2, lambda t: _row(fn, t, 1), self.table_dt),
+            )
+        # the first release's error norm averaged over 22 padded slots: kept (exact numbers)
+        solver = self.solver if self.solver.norm_size else replace(self.solver, norm_size=22)
+        return Scenario(self.plant(crane), chans, dist, self.T, solver, name=f"crane/{scheme}")
+
+    def replace(self, **changes) -> CraneScenario:
         """A copy with some fields changed (validated again)."""
         return replace(self, **changes)
 
@@ -210,6 +264,7 @@ class Scenario:
         """All settings as a JSON/TOML-ready dict (``crane`` lists only changed parameters)."""
         d = asdict(self)
         default = CraneParams().as_dict()
+        d["solver"] = asdict(self.solver)
         d["crane"] = {k: v for k, v in d["crane"].items() if v != default[k]}
         d["nominal"] = {k: v for k, v in d["nominal"].items() if v != default[k]}
         d["target"] = list(self.target)
@@ -221,6 +276,29 @@ class Scenario:
         if fn is not None:
             d["disturbance_function"] = getattr(fn, "__name__", repr(fn))
         return d
+
+
+def _row(fn, t, k):
+    v = np.asarray(fn(t), dtype=float)
+    if v.shape != (2, np.size(t)):
+        raise ValueError(
+            f"disturbance_function(t) must return finite (xi1, xi2) arrays of shape "
+            f"(2, {np.size(t)}); got shape {v.shape}"
+        )
+    return v[k]
+
+
+@functools.lru_cache(maxsize=64)
+def nominal_model(nominal: CraneParams, target: tuple):
+    """Gains (eq 25, 28) and flat-output targets of the nominal model (cached)."""
+    r1, r3 = flat_output_rows(nominal)
+    q_f = _rest_pose(nominal, *target)
+    return input_gains(nominal), (float(r1 @ q_f), float(r3 @ q_f))
+
+
+@functools.lru_cache(maxsize=64)
+def _plant(crane, motors, nominal, target):
+    return crane_plant(crane, motors, nominal, target)
 
 
 def _check_choice(name, value, choices):
@@ -237,7 +315,7 @@ def _check_number(name, value, positive=False):
         raise ValueError(f"scenario field {name}: must be > 0 (got {value!r})")
 
 
-_TOP = {f.name for f in fields(Scenario)} - {
+_TOP = {f.name for f in fields(CraneScenario)} - {
     "crane",
     "nominal",
     "solver",
@@ -247,9 +325,9 @@ _TOP = {f.name for f in fields(Scenario)} - {
 }
 
 
-def scenario_from_dict(data: dict, base: Scenario | None = None) -> Scenario:
+def scenario_from_dict(data: dict, base: CraneScenario | None = None) -> CraneScenario:
     """Build a scenario from a (TOML-shaped) dict, naming any bad or unknown field."""
-    base = base or Scenario()
+    base = base or CraneScenario()
     if not isinstance(data, dict):
         raise ValueError("scenario must be a table of settings")
     changes = {}
@@ -301,7 +379,7 @@ def _sub(key, value, cls, defaults):
     return cls(**{**defaults, **value})
 
 
-def load_scenario(path: str) -> Scenario:
+def load_scenario(path: str) -> CraneScenario:
     """Read a scenario TOML file (see module docstring); errors name the field or the line."""
     try:
         with open(path, "rb") as fh:

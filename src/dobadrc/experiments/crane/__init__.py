@@ -1,0 +1,17 @@
+"""The paper's experiment on the flexible crane (section III): its scenario, runs,
+``reproduce`` and the sampled-data study, all on the generic engine."""
+
+from .runs import SCHEME_LABELS, SCHEMES, crane_record, simulate_crane, simulate_crane_batch
+from .scenario import ChannelTuning, CraneScenario, load_scenario, nominal_model
+
+__all__ = [
+    "SCHEME_LABELS",
+    "SCHEMES",
+    "ChannelTuning",
+    "CraneScenario",
+    "crane_record",
+    "load_scenario",
+    "nominal_model",
+    "simulate_crane",
+    "simulate_crane_batch",
+]

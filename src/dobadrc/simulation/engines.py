@@ -1,0 +1,260 @@
+"""The engines: ``fast`` (the compiled batch integrator, a single run is a batch of one) and
+``reference`` (scipy's DOP853 on the same right-hand side; sampled loops step the public
+:class:`~dobadrc.design.DiscreteController` objects).  A plant whose functions do not
+compile runs on the reference engine, with the loop RHS in Python."""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+
+from . import integrator as I
+from .arrays import build, stack
+from .loop_rhs import loop_jacobian, loop_rhs, make_work
+from .result import SimulationResult
+from .stability import spectral_abscissa
+
+__all__ = ["ENGINES", "run_batch", "simulate"]
+
+ENGINES = ("fast", "reference")
+STATUS_TEXT = {
+    I.STATUS_OK: "completed",
+    I.STATUS_NONFINITE: "non-finite state (NaN or inf)",
+    I.STATUS_DIVERGED: "state left the sane range (plant bounds)",
+    I.STATUS_STEPSIZE: "step size underflow (blow-up)",
+    I.STATUS_MAXSTEPS: "too many integration steps",
+}
+
+
+def n_samples(setup) -> int:
+    """Number of controller samples over ``[0, T)``."""
+    sc = setup.scenario
+    return int(np.ceil(sc.t_final / sc.sample_time - 1e-9))
+
+
+def _finish(setup, engine, code, t_end, s_final, t=None, states=None, n_rhs=0, holds=None):
+    res = SimulationResult(
+        setup,
+        engine,
+        STATUS_TEXT.get(int(code), f"status {code}"),
+        float(t_end),
+        np.asarray(s_final, dtype=float).copy(),
+        t,
+        states,
+        int(n_rhs),
+        holds=holds,
+    )
+    res.spectral_abscissa = spectral_abscissa(setup, res)
+    if states is not None and not res.completed:
+        keep = t <= t_end
+        res.t, res.states = t[keep], states[keep]
+    return res
+
+
+def run_batch(setups, record=False, rtol=None, atol=None):
+    """Integrate several setups (same plant and shared arrays) in one parallel kernel call."""
+    ref = setups[0]
+    for s in setups[1:]:
+        if s.scenario.plant is not ref.scenario.plant or not np.array_equal(s.breaks, ref.breaks):
+            raise ValueError("batch members must share the plant, timing and disturbances")
+    sc = ref.scenario
+    ks = sc.plant.kernels()
+    if ks is None:
+        raise ValueError(f"plant {sc.plant.name!r} is not compiled: {sc.plant.why_not_compiled}")
+    f, h = ks
+    rtol = sc.solver.rtol if rtol is None else rtol
+    atol = sc.solver.atol if atol is None else atol
+    B = stack([s.run for s in setups])
+    nb, ns = B.x0.shape
+    counts, t_reached, S_final = np.zeros((nb, 2), np.int64), np.zeros(nb), np.zeros((nb, ns))
+    OUT = np.zeros((nb, ref.t_out.size if record else 0, ns))
+    nk = n_samples(ref) if ref.sampled else 0
+    HOLDS = np.zeros((nb, nk, ref.nch, 2))
+    I.integrate_batch(
+        f, h, ref.shared, B, (ref.breaks, ref.t_out), (float(rtol), float(atol), float(sc.solver.norm_size or 0)),
+        sc.solver.max_steps, OUT, HOLDS, counts, t_reached, S_final,
+    )  # fmt: skip
+    out = []
+    for b, s in enumerate(setups):
+        n = s.run.ns
+        out.append(
+            _finish(
+                s,
+                "fast",
+                counts[b, 0],
+                t_reached[b],
+                S_final[b, :n],
+                s.t_out if record else None,
+                OUT[b, :, :n].copy() if record else None,
+                counts[b, 1],
+                HOLDS[b] if s.sampled else None,
+            )
+        )
+    return out
+
+
+def _rhs_callable(setup):
+    """``(rhs(t, s) -> ds, counter)`` for scipy: compiled loop RHS, or its Python source."""
+    sc = setup.scenario
+    ks = sc.plant.kernels()
+    w = make_work(setup.shared, setup.run.ns)
+    if ks is not None:
+        fn, (f, h) = loop_rhs, ks
+    else:
+        fn, f, h = loop_rhs.py_func, sc.plant.f_into, sc.plant.h_into
+    counter = [0]
+
+    def rhs(t, s):
+        ds = np.empty(s.size)
+        fn(t, s, ds, f, h, setup.shared, setup.run, w)
+        counter[0] += 1
+        return ds
+
+    return rhs, counter, w
+
+
+def _plant_rhs(setup, sh, t, s, held):
+    """The loop RHS at ``(t, s)`` with the sampled inputs ``held`` (for linearisation)."""
+    ks = setup.scenario.plant.kernels()
+    w = make_work(sh, setup.run.ns)
+    w.held[:] = held
+    ds = np.empty(s.size)
+    if ks is not None:
+        loop_rhs(t, s, ds, ks[0], ks[1], sh, setup.run, w)
+    else:
+        pl = setup.scenario.plant
+        loop_rhs.py_func(t, s, ds, pl.f_into, pl.h_into, sh, setup.run, w)
+    return ds
+
+
+def jacobian_callable(setup):
+    """``J(t, s, idx, shared, run, w)`` for the setup's plant (compiled or Python)."""
+    ks = setup.scenario.plant.kernels()
+    if ks is not None:
+        f, h = ks
+        return lambda t, s, idx, sh, run, w: loop_jacobian(t, s, idx, f, h, sh, run, w)
+    pl = setup.scenario.plant
+    return lambda t, s, idx, sh, run, w: loop_jacobian.py_func(
+        t, s, idx, pl.f_into, pl.h_into, sh, run, w
+    )
+
+
+def _solve(rhs, a, b, s, rtol, atol, record, bounds):
+    from scipy.integrate import solve_ivp
+
+    nx = bounds.size
+
+    def bound(t, y):
+        return float(np.min(bounds - np.abs(y[:nx])))
+
+    bound.terminal = True
+    with np.errstate(all="ignore"):
+        return solve_ivp(
+            rhs, (a, b), s, method="DOP853", rtol=rtol, atol=atol, dense_output=record,
+            events=bound if np.any(np.isfinite(bounds)) else None,
+        )  # fmt: skip
+
+
+def _run_reference(setup, record, rtol, atol):
+    sc = setup.scenario
+    rhs, counter, w = _rhs_callable(setup)
+    s = setup.run.x0[: setup.run.ns].copy()
+    t_out = setup.t_out
+    states = np.full((t_out.size, s.size), np.nan) if record else None
+    bounds = setup.shared.bounds
+    nk = n_samples(setup) if setup.sampled else 0
+    holds = np.zeros((nk, setup.nch, 2)) if setup.sampled else None
+    if setup.sampled:
+        from ..design.discrete import DiscreteController
+        from ..design.sample_step import sample_bounds
+
+        ctrl = [
+            DiscreteController(d, delay=ch.delay, observer_input=ch.observer_input)
+            for d, ch in zip(setup.discrete, sc.channels, strict=True)
+        ]
+        Ts = sc.sample_time
+        E_prev = np.zeros(setup.nch)
+        pieces = [(k * Ts, min((k + 1) * Ts, sc.t_final), k) for k in range(nk)]
+    else:
+        pieces = [(0.0, sc.t_final, -1)]
+    off = setup.run.off
+    for tk, t_next, k in pieces:
+        if k >= 0:  # one sample of every channel, through the public objects
+            s = s.copy()
+            for c, dc in enumerate(ctrl):
+                s[off[c] : off[c + 1]] = dc.x
+            w.u[:] = 0.0
+            y = sc.plant.h(tk, s, w.u, setup.run.p)
+            for c, (dc, ch) in enumerate(zip(ctrl, sc.channels, strict=True)):
+                r, rn = sc_reference(setup, tk, c)
+                ff = setup.run.ff[c] * rn
+                lo, hi = sample_bounds(*ch.limits, ch.rate_limit or math.inf, Ts, E_prev[c], ff)
+                cmd = dc.step(y[ch.output] - r, u_min=lo, u_max=hi)
+                w.held[c] = ff + dc.u_prev
+                E_prev[c] = w.held[c]
+                holds[k, c] = (w.held[c], cmd)
+        inner = [tk] + [b for b in setup.breaks if tk < b < t_next] + [t_next]
+        for a, b in zip(inner[:-1], inner[1:], strict=True):
+            sol = _solve(rhs, a, b, s, rtol, atol, record, bounds)
+            t_end = sol.t[-1]
+            if record:
+                m = (t_out >= a) & (t_out <= t_end) if a == 0.0 else (t_out > a) & (t_out <= t_end)
+                if np.any(m):
+                    states[m] = sol.sol(t_out[m]).T
+            s = sol.y[:, -1]
+            code = I.diverged(s, bounds)
+            if sol.status == -1 and code == I.STATUS_OK:
+                code = I.STATUS_STEPSIZE
+            if sol.status == 1 and code == I.STATUS_OK:
+                code = I.STATUS_DIVERGED
+            if code != I.STATUS_OK:
+                return _finish(setup, "reference", code, t_end, s, t_out, states, counter[0], holds)
+    return _finish(
+        setup, "reference", I.STATUS_OK, sc.t_final, s, t_out, states, counter[0], holds
+    )
+
+
+def sc_reference(setup, t, c):
+    """``(r, r^(n))`` of channel ``c`` at ``t`` (the engine's own evaluation)."""
+    from .loop_rhs import reference_at
+
+    return reference_at(float(t), setup.shared, c)
+
+
+def simulate(scenario, engine="fast", record=True, rtol=None, atol=None) -> SimulationResult:
+    """Simulate one closed-loop run.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Plant, channels, disturbances, horizon.
+    engine : {"fast", "reference"}
+        Compiled Dormand-Prince 5(4) (default) or scipy's DOP853 on the same right-hand
+        side.  A plant that does not compile runs on the reference engine (a warning says
+        so; ``result.engine`` tells which ran).
+    record : bool
+        Keep the sampled time series (``scenario.solver.output_dt``).
+    rtol, atol : float, optional
+        Override the scenario's tolerances.
+
+    Returns
+    -------
+    SimulationResult
+        An unstable or diverging run is a result (``stable=False``, reason in ``status``).
+    """
+    if engine not in ENGINES:
+        raise ValueError(f"engine must be one of {', '.join(ENGINES)} (got {engine!r})")
+    setup = build(scenario)
+    if engine == "fast" and scenario.plant.kernels() is None:
+        warnings.warn(
+            f"plant {scenario.plant.name!r} is not compiled "
+            f"({scenario.plant.why_not_compiled}): running the reference engine",
+            stacklevel=2,
+        )
+        engine = "reference"
+    if engine == "fast":
+        return run_batch([setup], record, rtol, atol)[0]
+    sv = scenario.solver
+    return _run_reference(setup, record, sv.rtol if rtol is None else rtol, sv.atol if atol is None else atol)

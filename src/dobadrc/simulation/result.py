@@ -1,0 +1,181 @@
+"""The outcome of one closed-loop run: status, stability, per-channel metrics and labelled
+signals, with ``.plot()`` and ``.to_pandas()``."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .metrics import tracking_metrics
+
+__all__ = ["SimulationResult"]
+
+
+@dataclass
+class SimulationResult:
+    """One run.
+
+    Attributes
+    ----------
+    setup : RunSetup
+        The packed scenario (``setup.scenario`` is what was simulated).
+    engine : str
+        The engine that actually ran: ``"fast"`` or ``"reference"``.
+    status : str
+        ``"completed"`` or why the run stopped early.
+    t_end : float
+        Time reached [s].
+    final_state : numpy.ndarray
+        Closed-loop state at ``t_end`` (layout: :mod:`dobadrc.simulation.arrays`).
+    t, states : numpy.ndarray or None
+        Recorded samples (``record=True``).
+    n_rhs : int
+        Right-hand-side evaluations.
+    spectral_abscissa : float
+        Of the loop linearised at its operating point (:mod:`~dobadrc.simulation.stability`).
+    holds : numpy.ndarray or None
+        Sampled mode: per sample and channel, the held total input and the command.
+    """
+
+    setup: object
+    engine: str
+    status: str
+    t_end: float
+    final_state: np.ndarray
+    t: np.ndarray | None = None
+    states: np.ndarray | None = None
+    n_rhs: int = 0
+    spectral_abscissa: float = float("nan")
+    holds: np.ndarray | None = None
+
+    @property
+    def scenario(self):
+        """The simulated scenario."""
+        return self.setup.scenario
+
+    @property
+    def channel_names(self) -> tuple:
+        """Channel labels."""
+        return self.scenario.channel_names
+
+    @property
+    def completed(self) -> bool:
+        """Whether the integration reached ``t_final``."""
+        return self.status == "completed"
+
+    @property
+    def stable(self) -> bool:
+        """Completed and locally asymptotically stable at the operating point."""
+        return self.completed and bool(self.spectral_abscissa < 0.0)
+
+    def ISE(self, channel) -> float:
+        """Integral of ``e^2`` over ``[0, t_end]`` of a channel (name or index; eq 34)."""
+        c = self._index(channel)
+        return float(self.final_state[self.setup.run.off[-1] + c])
+
+    def _index(self, channel) -> int:
+        if isinstance(channel, str):
+            try:
+                return self.channel_names.index(channel)
+            except ValueError:
+                raise ValueError(
+                    f"unknown channel {channel!r}; known: {', '.join(self.channel_names)}"
+                ) from None
+        return int(channel)
+
+    def metrics(self) -> dict:
+        """Per channel: ``ISE``, and with recorded signals ``IAE``, ``ITAE``, ``peak_error``,
+        ``final_error``, ``peak_input``, ``rms_input`` (effort)."""
+        out = {}
+        sig = self.signals() if self.states is not None else None
+        for c, name in enumerate(self.channel_names):
+            d = {"ISE": self.ISE(c)}
+            if sig is not None and sig["t"].size > 1:
+                e = sig[f"{name}.e"]
+                d.update(tracking_metrics(sig["t"], e, sig[f"{name}.input"]))
+                d["final_error"] = float(e[-1])
+            out[name] = d
+        return out
+
+    def summary(self) -> dict:
+        """JSON-ready record (``summary.json`` of ``dobadrc run``)."""
+        return {
+            "status": self.status,
+            "stable": self.stable,
+            "spectral_abscissa": self.spectral_abscissa,
+            "engine": self.engine,
+            "t_end": self.t_end,
+            "n_rhs": self.n_rhs,
+            "channels": self.metrics(),
+        }
+
+    def signals(self) -> dict:
+        """Named time series (requires ``record=True``).
+
+        Keys: ``t`` [s]; every plant state and input by its name; per channel ``<name>.y``,
+        ``.r``, ``.e`` (output units), ``.u`` (controller command), ``.ff`` (feedforward),
+        ``.input`` (total applied input, disturbances included) and the controller's
+        estimates ``.<estimate>`` (e.g. ``.z``, ``.z_do``, ``.zeta_hat``).
+        """
+        if self.states is None:
+            raise ValueError("this run was not recorded (use record=True)")
+        from .loop_rhs import make_work, signals_at, signals_entry
+
+        st = self.setup
+        sc = st.scenario
+        pl = sc.plant
+        ks = pl.kernels()
+        sig_fn = signals_at.py_func if ks is None else signals_entry
+        f, h = ks if ks is not None else (pl.f_into, pl.h_into)
+        n = self.t.size
+        nch = st.nch
+        w = make_work(st.shared, st.run.ns)
+        U = np.empty((n, pl.nu))
+        Y = np.empty((n, pl.ny))
+        E = np.empty((n, nch))
+        V = np.empty((n, nch))
+        R = np.empty((n, nch))
+        Ts = sc.sample_time
+        from .engines import sc_reference
+
+        for k in range(n):
+            t, s = self.t[k], self.states[k]
+            if st.sampled:
+                j = min(int(np.floor(t / Ts + 1e-9)), self.holds.shape[0] - 1)
+                w.held[:] = self.holds[j, :, 0]
+            sig_fn(t, s, f, h, st.shared, st.run, w)
+            U[k], Y[k], E[k], V[k] = w.u, w.y, w.e, w.v
+            R[k] = [sc_reference(st, t, c)[0] for c in range(nch)]
+        out = {"t": self.t}
+        for i, name in enumerate(pl.states):
+            out[name] = self.states[:, i]
+        for i, name in enumerate(pl.inputs):
+            out[name] = U[:, i]
+        real = st.discrete if st.sampled else st.systems
+        for c, (name, ch) in enumerate(zip(self.channel_names, sc.channels, strict=True)):
+            out[f"{name}.y"] = Y[:, ch.output]
+            out[f"{name}.r"] = R[:, c]
+            out[f"{name}.e"] = E[:, c]
+            out[f"{name}.u"] = V[:, c]
+            out[f"{name}.input"] = U[:, ch.input]
+            lin = real[c]
+            xc = self.states[:, st.run.off[c] : st.run.off[c + 1]]
+            est = xc @ lin.C.T + np.column_stack([E[:, c], V[:, c]]) @ lin.D.T
+            for j, en in enumerate(lin.outputs[1:], start=1):
+                out[f"{name}.{en.split('_', 1)[1] if en.startswith('in_') else en}"] = est[:, j]
+        return out
+
+    def to_pandas(self):
+        """The signals as a :class:`pandas.DataFrame` indexed by time (needs pandas)."""
+        import pandas as pd
+
+        sig = self.signals()
+        t = sig.pop("t")
+        return pd.DataFrame(sig, index=pd.Index(t, name="t"))
+
+    def plot(self, fig=None, label=None):
+        """Output with reference, tracking error and applied input of every channel."""
+        from .plotting import plot_channels
+
+        return plot_channels([self], [label or self.engine], fig=fig)

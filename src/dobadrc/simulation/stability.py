@@ -1,0 +1,161 @@
+"""Local stability of a closed loop at its operating point.
+
+The operating point is the plant's equilibrium with the outputs at the references' final
+values (``Plant.equilibrium``; the controllers in the steady state that produces the holding
+inputs), or, for a plant without an equilibrium solver, the run's final state.  Continuous
+loops: eigenvalues of the central-difference Jacobian of the engine's own right-hand side
+(disturbances off, references settled).  Sampled-data loops: the plant linearised for held
+inputs, discretised exactly (ZOH), closed with the discrete controllers, the optional delay
+and the algebraic loop through ``D``; the abscissa is ``log(spectral radius) / Ts``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["operating_point", "spectral_abscissa"]
+
+
+def _quiet(sh):
+    """The shared arrays with every disturbance removed."""
+    return sh._replace(
+        d_kind=sh.d_kind[:0], d_in=sh.d_in[:0], d_par=sh.d_par[:0], d_tab=sh.d_tab[:0]
+    )
+
+
+def _t_settled(setup) -> float:
+    ends = [max(ch.reference.breaks(), default=0.0) for ch in setup.scenario.channels]
+    return float(max(ends)) + 1.0
+
+
+def operating_point(setup, result=None):
+    """``(s_op, holds)``: the loop's rest state and the channels' steady inputs, or ``None``.
+
+    ``holds[c]`` is channel ``c``'s controller output there (the feedforward is zero).
+    """
+    sc = setup.scenario
+    pl = sc.plant
+    run = setup.run
+    off = run.off
+    s = np.zeros(run.ns)
+    finals = [getattr(ch.reference, "final", np.nan) for ch in sc.channels]
+    if pl.equilibrium is not None and np.all(np.isfinite(finals)):
+        y = np.full(pl.ny, np.nan)
+        for ch, v in zip(sc.channels, finals, strict=True):
+            y[ch.output] = v
+        eq = pl.equilibrium(y, run.p, [ch.input for ch in sc.channels])
+        if eq is None:
+            return None
+        x, u = eq
+        s[: pl.nx] = x
+        holds = []
+        for c, (lin, ch) in enumerate(zip(setup.systems, sc.channels, strict=True)):
+            iu = lin.index("u")
+            cr = lin.C[iu]
+            M = np.vstack([lin.A + np.outer(lin.B[:, 1], cr), cr[None, :]])
+            rhs = np.zeros(lin.nstates + 1)
+            rhs[-1] = u[ch.input]
+            s[off[c] : off[c + 1]] = np.linalg.lstsq(M, rhs, rcond=None)[0]
+            holds.append(float(cr @ s[off[c] : off[c + 1]]))
+        return s, np.array(holds)
+    if result is None or not result.completed:
+        return None
+    s = result.final_state.copy()
+    holds = []
+    for c, lin in enumerate(setup.systems):
+        holds.append(float(lin.C[lin.index("u")] @ s[off[c] : off[c + 1]]))
+    return s, np.array(holds)
+
+
+def spectral_abscissa(setup, result=None) -> float:
+    """Largest real part of the linearised closed loop's eigenvalues (``inf`` when no
+    operating point exists; ``log(rho)/Ts`` for sampled-data loops)."""
+    from .engines import jacobian_callable
+    from .loop_rhs import make_work
+
+    op = operating_point(setup, result)
+    if op is None:
+        return float("inf")
+    s, holds = op
+    sh = _quiet(setup.shared)
+    jac = jacobian_callable(setup)
+    w = make_work(sh, setup.run.ns)
+    t = _t_settled(setup)
+    if setup.sampled:
+        return _sampled_abscissa(setup, s, holds, sh, jac, w, t)
+    idx = np.arange(setup.run.off[-1])
+    J = jac(t, s, idx, sh, setup.run, w)
+    if not np.all(np.isfinite(J)):
+        return float("nan")
+    return float(np.max(np.linalg.eigvals(J).real))
+
+
+def _sampled_abscissa(setup, s_op, holds, sh, jac, w, t):
+    from scipy.linalg import expm
+
+    sc = setup.scenario
+    Ts = sc.sample_time
+    pl = sc.plant
+    n = pl.nx
+    run = setup.run
+    w.held[:] = holds
+    A = jac(t, s_op, np.arange(n), sh, run, w)
+    nch = setup.nch
+    B = np.empty((n, nch))
+    from .engines import _plant_rhs
+
+    for c in range(nch):
+        d = 1e-6 * max(1.0, abs(holds[c]))
+        hp, hm = holds.copy(), holds.copy()
+        hp[c] += d
+        hm[c] -= d
+        B[:, c] = (_plant_rhs(setup, sh, t, s_op, hp) - _plant_rhs(setup, sh, t, s_op, hm))[:n] / (
+            2 * d
+        )
+    M = expm(np.block([[A, B], [np.zeros((nch, n + nch))]]) * Ts)
+    Phi, Gam = M[:n, :n], M[:n, n:]
+    C = np.zeros((nch, n))
+    for j in range(n):
+        d = 1e-6 * max(1.0, abs(s_op[j]))
+        sp, sm = s_op.copy(), s_op.copy()
+        sp[j] += d
+        sm[j] -= d
+        u0 = np.zeros(pl.nu)
+        dy = (pl.h(t, sp, u0, run.p) - pl.h(t, sm, u0, run.p)) / (2 * d)
+        C[:, j] = [dy[ch.output] for ch in sc.channels]
+    ds = setup.discrete
+    sizes = [d.nstates for d in ds]
+    delays = [ch.delay for ch in sc.channels]
+    N = n + sum(sizes) + sum(delays)
+    Acl = np.zeros((N, N))
+    o = n
+    pend = n + sum(sizes)
+    for c, (d, ch) in enumerate(zip(ds, sc.channels, strict=True)):
+        m = d.nstates
+        de, du = d.D[0, 0], d.D[0, 1]
+        row_cmd = np.zeros(N)
+        if ch.delay:
+            row_cmd[o : o + m] = d.C[0]
+            row_cmd[:n] = de * C[c]
+            row_cmd[pend] = du
+            row_app = np.zeros(N)
+            row_app[pend] = 1.0
+        else:
+            g_ = 1.0 / (1.0 - du)
+            row_cmd[o : o + m] = g_ * d.C[0]
+            row_cmd[:n] = g_ * de * C[c]
+            row_app = row_cmd
+        row_obs = row_cmd if ch.observer_input == "command" else row_app
+        Acl[:n] += np.outer(Gam[:, c], row_app)
+        Acl[o : o + m, o : o + m] += d.Phi
+        Acl[o : o + m, :n] += np.outer(d.Gamma[:, 0], C[c])
+        Acl[o : o + m] += np.outer(d.Gamma[:, 1], row_obs)
+        if ch.delay:
+            Acl[pend] = row_cmd
+            pend += 1
+        o += m
+    Acl[:n, :n] += Phi
+    if not np.all(np.isfinite(Acl)):
+        return float("nan")
+    rho = float(np.max(np.abs(np.linalg.eigvals(Acl))))
+    return float(np.log(rho) / Ts) if rho > 0 else -float("inf")
