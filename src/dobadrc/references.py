@@ -202,7 +202,9 @@ class FunctionReference:
             d = np.zeros_like(r)
         else:
             d = tabulate(self.derivative, self.dt, t_final, "reference derivative")[0]
-        return ReferenceRows(REF_TABLE, (float(self.dt), 0.0, 0.0, 0.0), table=np.concatenate([r, d]))
+        return ReferenceRows(
+            REF_TABLE, (float(self.dt), 0.0, 0.0, 0.0), table=np.concatenate([r, d])
+        )
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")

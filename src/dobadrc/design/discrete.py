@@ -418,11 +418,20 @@ class DiscreteController:
             )
         x_next = np.empty_like(self.x)
         u_cmd, u_app, self.pending = sample_step(
-            S.Phi, S.Gamma, S.C[0], S.D[0], self.x, x_next, self.x.size, float(e), lo, hi,
-            self.pending, self.delay, self.observer_input == "command",
+            S.Phi,
+            S.Gamma,
+            S.C[0],
+            S.D[0],
+            self.x,
+            x_next,
+            self.x.size,
+            float(e),
+            lo,
+            hi,
+            self.pending,
+            self.delay,
+            self.observer_input == "command",
         )
         self.x = x_next
         self.u_prev = float(u_app)
         return float(u_cmd)
-
-

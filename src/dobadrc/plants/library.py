@@ -89,6 +89,7 @@ def dc_motor(J=0.01, b=0.1, K=0.01, R=1.0, L=0.5, x0=(0.0, 0.0, 0.0)) -> Plant:
     (load torque); parameters ``J`` [kg m^2], ``b`` [N m s], ``K`` [N m/A = V s], ``R``
     [Ohm], ``L`` [H].  Input gain of the order-3 chain: ``beta = K/(J L)``.
     """
+
     def equilibrium(y, p, driven):
         Jp, bp, Kp, Rp, Lp = p
         Ap = np.array([[0, 1, 0], [0, -bp / Jp, Kp / Jp], [0, -Kp / Lp, -Rp / Lp]])
@@ -172,7 +173,7 @@ def two_mass(J1=0.01, J2=0.02, k=5.0, c=0.0, b1=0.01, b2=0.01, x0=(0.0,) * 4) ->
 
 
 # ------------------------------------------------------------------------------ chain
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _chain_functions(n: int):
     def f_into(t, x, u, p, out):
         for i in range(n - 1):

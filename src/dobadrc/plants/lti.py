@@ -14,7 +14,7 @@ import numpy as np
 __all__ = ["lti_plant", "lti_matrices"]
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _lti_functions(nx: int, nu: int, ny: int):
     nA, nB = nx * nx, nx * nu
 
@@ -37,7 +37,7 @@ def _lti_functions(nx: int, nu: int, ny: int):
     return f_into, h_into
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _lti_kernels(nx, nu, ny):
     from .base import _cfunc
 
@@ -68,7 +68,9 @@ def _as_matrices(sys):
     if isinstance(sys, (tuple, list)) and len(sys) == 4:
         A, B, C, D = (np.atleast_2d(np.asarray(m, dtype=float)) for m in sys)
         return (A, B, C, D), None
-    raise ValueError("from_lti needs a control.StateSpace, control.TransferFunction or (A, B, C, D)")
+    raise ValueError(
+        "from_lti needs a control.StateSpace, control.TransferFunction or (A, B, C, D)"
+    )
 
 
 def lti_plant(cls, sys, x0=None, name=None, bounds=None):
@@ -137,9 +139,7 @@ def linear_equilibrium(A, B, C, y_target, driven):
     sel = np.nonzero(np.isfinite(y_target))[0]
     driven = list(driven)
     nx = A.shape[0]
-    M = np.block(
-        [[A, B[:, driven]], [C[sel], np.zeros((sel.size, len(driven)))]]
-    )
+    M = np.block([[A, B[:, driven]], [C[sel], np.zeros((sel.size, len(driven)))]])
     rhs = np.concatenate([np.zeros(nx), y_target[sel]])
     sol, *_ = np.linalg.lstsq(M, rhs, rcond=None)
     if np.linalg.norm(M @ sol - rhs) > 1e-9 * max(1.0, np.linalg.norm(rhs)):

@@ -6,6 +6,7 @@ from .engines import ENGINES, run_batch, simulate
 from .loop import Channel, Scenario, SolverSettings
 from .metrics import tracking_metrics
 from .result import SimulationResult
+from .sweep import SweepPoint, beta_grid, grid_points, monte_carlo_points, parse_range, run_sweep
 
 __all__ = [
     "ENGINES",
@@ -14,6 +15,12 @@ __all__ = [
     "Scenario",
     "SimulationResult",
     "SolverSettings",
+    "SweepPoint",
+    "beta_grid",
+    "grid_points",
+    "monte_carlo_points",
+    "parse_range",
+    "run_sweep",
     "build",
     "run_batch",
     "simulate",

@@ -72,9 +72,10 @@ def run_batch(setups, record=False, rtol=None, atol=None):
     OUT = np.zeros((nb, ref.t_out.size if record else 0, ns))
     nk = n_samples(ref) if ref.sampled else 0
     HOLDS = np.zeros((nb, nk, ref.nch, 2))
+    tol = (float(rtol), float(atol), float(sc.solver.norm_size or 0))
     I.integrate_batch(
-        f, h, ref.shared, B, (ref.breaks, ref.t_out), (float(rtol), float(atol), float(sc.solver.norm_size or 0)),
-        sc.solver.max_steps, OUT, HOLDS, counts, t_reached, S_final,
+        f, h, ref.shared, B, (ref.breaks, ref.t_out), tol, sc.solver.max_steps, OUT, HOLDS,
+        counts, t_reached, S_final,
     )  # fmt: skip
     out = []
     for b, s in enumerate(setups):
@@ -211,9 +212,7 @@ def _run_reference(setup, record, rtol, atol):
                 code = I.STATUS_DIVERGED
             if code != I.STATUS_OK:
                 return _finish(setup, "reference", code, t_end, s, t_out, states, counter[0], holds)
-    return _finish(
-        setup, "reference", I.STATUS_OK, sc.t_final, s, t_out, states, counter[0], holds
-    )
+    return _finish(setup, "reference", I.STATUS_OK, sc.t_final, s, t_out, states, counter[0], holds)
 
 
 def sc_reference(setup, t, c):
@@ -257,4 +256,6 @@ def simulate(scenario, engine="fast", record=True, rtol=None, atol=None) -> Simu
     if engine == "fast":
         return run_batch([setup], record, rtol, atol)[0]
     sv = scenario.solver
-    return _run_reference(setup, record, sv.rtol if rtol is None else rtol, sv.atol if atol is None else atol)
+    return _run_reference(
+        setup, record, sv.rtol if rtol is None else rtol, sv.atol if atol is None else atol
+    )

@@ -46,7 +46,9 @@ class SolverSettings:
                 raise ValueError(f"solver {name} must be a number > 0 (got {v!r})")
         if not isinstance(self.max_steps, int) or self.max_steps < 1:
             raise ValueError(f"solver max_steps must be an integer >= 1 (got {self.max_steps!r})")
-        if self.norm_size is not None and (not isinstance(self.norm_size, int) or self.norm_size < 1):
+        if self.norm_size is not None and (
+            not isinstance(self.norm_size, int) or self.norm_size < 1
+        ):
             raise ValueError(f"solver norm_size must be an integer >= 1 (got {self.norm_size!r})")
 
 

@@ -1,19 +1,20 @@
-"""Figures of closed-loop runs (Fig. 4 style)."""
+"""Figures of closed-loop runs: per channel, output with reference, tracking error, input."""
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["plot_tracking"]
+__all__ = ["plot_channels"]
 
 
-def plot_tracking(results, labels, fig=None):
-    """Outputs with references, tracking errors and applied inputs, one line per run.
+def plot_channels(results, labels, fig=None):
+    """One column per channel (output and reference, error, total applied input), one line
+    per run.
 
     Parameters
     ----------
     results : list of SimulationResult
-        Recorded runs.
+        Recorded runs of scenarios with the same channels.
     labels : list of str
         Legend labels.
 
@@ -23,35 +24,30 @@ def plot_tracking(results, labels, fig=None):
     """
     import matplotlib.pyplot as plt
 
+    names = results[0].channel_names
+    pl = results[0].scenario.plant
+    nch = len(names)
     if fig is None:
-        fig, axes = plt.subplots(3, 2, figsize=(12, 9), sharex=True)
+        fig, axes = plt.subplots(3, nch, figsize=(6 * nch, 9), sharex=True, squeeze=False)
     else:
-        axes = np.array(fig.axes).reshape(3, 2)
-    unit = "V" if results[0].setup.scenario.with_motors else "N, N m"
+        axes = np.array(fig.axes).reshape(3, nch)
     for k, (res, lab) in enumerate(zip(results, labels, strict=True)):
         s = res.signals()
         t = s["t"]
         style = ["-", "--", ":", "-."][k % 4]
-        if k == 0:
-            axes[0, 0].plot(t, s["y1_ref"], "k-", lw=3, alpha=0.3, label="y1* (reference)")
-            axes[0, 1].plot(t, s["y2_ref"], "k-", lw=3, alpha=0.3, label="y2* (reference)")
-        axes[0, 0].plot(t, s["y1"], style, label=f"y1, {lab}")
-        axes[0, 1].plot(t, s["y2"], style, label=f"y2, {lab}")
-        axes[1, 0].plot(t, s["e1"], style, label=f"{lab}: ISE={res.ISE_y1:.3e}")
-        axes[1, 1].plot(t, s["e2"], style, label=f"{lab}: ISE={res.ISE_y2:.3e}")
-        axes[2, 0].plot(t, s["E2"], style, label=f"E2, {lab}")
-        axes[2, 1].plot(t, s["E1"], style, label=f"E1, {lab}")
-    titles = [
-        ["flat output y1 [kg m]", "flat output y2 [kg m^2]"],
-        ["tracking error e1 = y1 - y1*", "tracking error e2 = y2 - y2*"],
-        [f"input E2 (cart motor) [{unit}]", f"input E1 (joint motor) [{unit}]"],
-    ]
-    for i in range(3):
-        for j in range(2):
-            axes[i, j].set_title(titles[i][j], fontsize=10)
-            axes[i, j].grid(alpha=0.3)
-            axes[i, j].legend(fontsize=7)
-    for ax in axes[-1]:
-        ax.set_xlabel("t [s]")
+        for c, name in enumerate(names):
+            if k == 0:
+                axes[0, c].plot(t, s[f"{name}.r"], "k-", lw=3, alpha=0.3, label=f"{name}* (ref)")
+            axes[0, c].plot(t, s[f"{name}.y"], style, label=f"{name}, {lab}")
+            axes[1, c].plot(t, s[f"{name}.e"], style, label=f"{lab}: ISE={res.ISE(c):.3e}")
+            axes[2, c].plot(t, s[f"{name}.input"], style, label=lab)
+    for c, (name, ch) in enumerate(zip(names, results[0].scenario.channels, strict=True)):
+        axes[0, c].set_title(f"output {name}", fontsize=10)
+        axes[1, c].set_title(f"tracking error e = {name} - {name}*", fontsize=10)
+        axes[2, c].set_title(f"applied input {pl.inputs[ch.input]}", fontsize=10)
+        for i in range(3):
+            axes[i, c].grid(alpha=0.3)
+            axes[i, c].legend(fontsize=7)
+        axes[-1, c].set_xlabel("t [s]")
     fig.tight_layout()
     return fig

@@ -1,7 +1,8 @@
-"""Batched runs: beta-scale grids, crane-parameter grids and Monte Carlo (paper eq 35, Fig. 5).
+"""Batched runs of any scenario: grids over the channels' beta scale and any plant parameter
+by name, and Monte Carlo (paper eq 35, Fig. 5 on the crane).
 
 The fast engine stacks every run's arrays and integrates them in parallel chunks
-(``kernel.integrate_batch``, numba ``prange`` over all cores); each chunk's rows are appended
+(``integrator.integrate_batch``, numba ``prange`` over all cores); each chunk's rows are appended
 to the CSV as soon as they exist, so an interrupted sweep keeps what it finished, and a
 progress bar goes to stderr.  An unstable run is a row with ``stable=false``, never an error.
 """
@@ -17,9 +18,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..plants import PARAM_NAMES
-from .closed_loop import ENGINES, build_run, run_fast_batch, simulate
-from .scenario import Scenario
+from .arrays import build
+from .engines import ENGINES, run_batch, simulate
 
 __all__ = [
     "SweepPoint",
@@ -31,25 +31,17 @@ __all__ = [
 ]
 
 BASE_COLUMNS = ("scheme", "beta_scale")
-RESULT_COLUMNS = (
-    "ISE_y1",
-    "ISE_y2",
-    "stable",
-    "reached_target",
-    "status",
-    "t_end",
-    "end_effector_error_m",
-    "spectral_abscissa",
-)
+RESULT_COLUMNS = ("stable", "status", "t_end", "spectral_abscissa")
 
 
 @dataclass(frozen=True)
 class SweepPoint:
-    """One run of a sweep: scheme, controller beta scale and crane-parameter overrides."""
+    """One run of a sweep: scheme (``None``: as the scenario has it), beta scale of every
+    channel, and plant-parameter overrides by name."""
 
-    scheme: str
+    scheme: str | None
     beta_scale: float
-    crane: dict = field(default_factory=dict)
+    params: dict = field(default_factory=dict)
     sample: int = -1  # Monte Carlo sample index (-1: grid point)
 
 
@@ -74,12 +66,13 @@ def beta_grid(start=0.5, stop=1.5, num=21) -> np.ndarray:
     return np.linspace(start, stop, num)
 
 
-def grid_points(schemes, beta_scales, params: dict | None = None) -> list[SweepPoint]:
-    """Cartesian product of schemes, beta scales and crane-parameter values."""
+def grid_points(schemes, beta_scales, params: dict | None = None, plant=None) -> list[SweepPoint]:
+    """Cartesian product of schemes, beta scales and plant-parameter values (checked against
+    ``plant``'s parameter names when given)."""
     params = params or {}
-    for name in params:
-        if name not in PARAM_NAMES:
-            raise ValueError(f"unknown crane parameter {name!r}; known: {', '.join(PARAM_NAMES)}")
+    if plant is not None:
+        for name in params:
+            plant.param_index(name)
     names = list(params)
     pts = []
     for scheme in schemes:
@@ -92,26 +85,24 @@ def grid_points(schemes, beta_scales, params: dict | None = None) -> list[SweepP
 
 
 def monte_carlo_points(
-    schemes, beta_scales, n: int, seed: int, spread: float, names=None, nominal=None
+    schemes, beta_scales, n: int, seed: int, spread: float, names, nominal: dict
 ) -> list[SweepPoint]:
-    """``n`` random cranes: each parameter times ``1 + spread * U(-1, 1)`` (g excluded).
+    """``n`` random plants: each parameter of ``names`` times ``1 + spread * U(-1, 1)``
+    around ``nominal`` (``name -> value``).
 
-    The same ``n`` cranes are used for every scheme and beta scale (paired comparison).
+    The same ``n`` plants are used for every scheme and beta scale (paired comparison).
     """
-    from ..plants import CraneParams
-
     if n < 1:
         raise ValueError(f"monte-carlo N must be >= 1 (got {n})")
     if not 0 < spread < 1:
         raise ValueError(f"spread must be in (0, 1) (got {spread})")
-    nominal = nominal or CraneParams()
-    names = list(names) if names else [p for p in PARAM_NAMES if p != "g"]
+    names = list(names)
     for name in names:
-        if name not in PARAM_NAMES:
-            raise ValueError(f"unknown crane parameter {name!r}")
+        if name not in nominal:
+            raise ValueError(f"unknown plant parameter {name!r}; known: {', '.join(nominal)}")
     rng = np.random.default_rng(seed)
     factors = 1.0 + spread * rng.uniform(-1.0, 1.0, (n, len(names)))
-    base = nominal.as_dict()
+    base = nominal
     pts = []
     for scheme in schemes:
         for b in beta_scales:
@@ -145,16 +136,29 @@ class Progress:
         sys.stderr.flush()
 
 
-def _row(point: SweepPoint, res, param_names) -> dict:
-    row = {"scheme": point.scheme, "beta_scale": point.beta_scale}
+def _row(point: SweepPoint, res, param_names, extra) -> dict:
+    row = {"scheme": point.scheme or "", "beta_scale": point.beta_scale}
     for nm in param_names:
-        row[nm] = point.crane.get(nm, float("nan"))
+        row[nm] = point.params.get(nm, float("nan"))
     if point.sample >= 0:
         row["sample"] = point.sample
-    s = res.summary()
-    for c in RESULT_COLUMNS:
-        row[c] = s[c]
+    for name in res.channel_names:
+        row[f"ISE_{name}"] = res.ISE(name)
+    row.update(stable=res.stable, status=res.status, t_end=res.t_end)
+    row["spectral_abscissa"] = res.spectral_abscissa
+    if extra is not None:
+        row.update(extra(res))
     return row
+
+
+def point_scenario(scenario, point: SweepPoint):
+    """The scenario of one sweep point (scheme, beta scale, plant parameters applied)."""
+    sc = scenario.with_scheme(point.scheme) if point.scheme else scenario
+    sc = sc.with_channels(beta_scale=float(point.beta_scale))
+    if point.params:
+        base = scenario.params if isinstance(scenario.params, dict) else {}
+        sc = sc.replace(params={**base, **point.params})
+    return sc
 
 
 def _csv_line(row, columns) -> str:
@@ -171,7 +175,7 @@ def _csv_line(row, columns) -> str:
 
 
 def run_sweep(
-    scenario: Scenario,
+    scenario,
     points,
     engine: str = "fast",
     workers: int | None = None,
@@ -180,13 +184,16 @@ def run_sweep(
     chunk: int | None = None,
     rtol: float | None = None,
     atol: float | None = None,
+    extra=None,
+    columns_extra=(),
 ) -> list[dict]:
     """Run every point; returns one row (dict) per point, in order.
 
     Parameters
     ----------
     scenario : Scenario
-        Base scenario; each point replaces its ``beta_scale`` and crane parameters.
+        Base scenario; each point sets its scheme, every channel's ``beta_scale`` and plant
+        parameters (:func:`point_scenario`).
     points : list of SweepPoint
     engine : {"fast", "reference"}
     workers : int, optional
@@ -198,15 +205,26 @@ def run_sweep(
         until the sweep is complete.
     chunk : int, optional
         Runs per parallel batch (default ``16 * threads``).
+    extra : callable, optional
+        ``extra(result) -> dict`` of more columns (``columns_extra`` names them).
+
+    Returns
+    -------
+    list of dict
+        Columns: scheme, beta_scale, the swept parameters, [sample], ``ISE_<channel>`` per
+        channel, stable, status, t_end, spectral_abscissa, then ``columns_extra``.
     """
     if engine not in ENGINES:
         raise ValueError(f"engine must be one of {', '.join(ENGINES)} (got {engine!r})")
     points = list(points)
-    param_names = sorted({k for p in points for k in p.crane})
+    param_names = sorted({k for p in points for k in p.params})
     columns = list(BASE_COLUMNS) + param_names
     if any(p.sample >= 0 for p in points):
         columns.append("sample")
-    columns += list(RESULT_COLUMNS)
+    columns += [f"ISE_{n}" for n in scenario.channel_names] + list(RESULT_COLUMNS)
+    columns += list(columns_extra)
+    if engine == "fast" and scenario.plant.kernels() is None:
+        engine = "reference"
     tmp = None
     fh = None
     if csv_path:
@@ -227,7 +245,7 @@ def run_sweep(
             for k in range(0, len(points), size):
                 part = points[k : k + size]
                 results = _fast_batch(scenario, part, rtol, atol)
-                new = [_row(p, r, param_names) for p, r in zip(part, results, strict=True)]
+                new = [_row(p, r, param_names, extra) for p, r in zip(part, results, strict=True)]
                 rows += new
                 if fh:
                     fh.write("".join(_csv_line(r, columns) + "\n" for r in new))
@@ -235,12 +253,8 @@ def run_sweep(
                 bar.update(len(part))
         else:
             for p in points:
-                sc = scenario.replace(beta_scale=p.beta_scale)
-                crane = scenario.crane.replace(**p.crane) if p.crane else None
-                res = simulate(
-                    sc, p.scheme, "reference", record=False, rtol=rtol, atol=atol, crane=crane
-                )
-                row = _row(p, res, param_names)
+                res = simulate(point_scenario(scenario, p), "reference", False, rtol, atol)
+                row = _row(p, res, param_names, extra)
                 rows.append(row)
                 if fh:
                     fh.write(_csv_line(row, columns) + "\n")
@@ -254,11 +268,12 @@ def run_sweep(
     return rows
 
 
-def _fast_batch(scenario: Scenario, points, rtol, atol):
-    """Integrate a list of points in one parallel kernel call."""
-    setups = []
-    for p in points:
-        sc = scenario.replace(beta_scale=p.beta_scale)
-        crane = scenario.crane.replace(**p.crane) if p.crane else None
-        setups.append(build_run(sc, p.scheme, crane))
-    return run_fast_batch(setups, False, rtol, atol)
+def _fast_batch(scenario, points, rtol, atol):
+    """Integrate a list of points in parallel kernel calls (one per scheme)."""
+    out = [None] * len(points)
+    for scheme in dict.fromkeys(p.scheme for p in points):
+        idx = [i for i, p in enumerate(points) if p.scheme == scheme]
+        setups = [build(point_scenario(scenario, points[i])) for i in idx]
+        for i, r in zip(idx, run_batch(setups, False, rtol, atol), strict=True):
+            out[i] = r
+    return out

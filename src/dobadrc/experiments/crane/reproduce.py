@@ -26,14 +26,13 @@ import time
 
 import numpy as np
 
-from .._json import json_safe
-from ..simulation import Scenario, grid_points, run_sweep, simulate
-from ..simulation.plotting import plot_tracking
+from ..._json import json_safe
+from ...simulation import grid_points, run_sweep
+from ...simulation.plotting import plot_channels
+from .runs import SCHEME_LABELS, SCHEMES, crane_record, end_effector_error, simulate_crane
+from .scenario import CraneScenario
 
-__all__ = ["reproduce", "SCHEME_LABELS"]
-
-SCHEME_LABELS = {"roeso_adrc": "ROESO-ADRC", "dob_adrc": "DOB+ADRC"}
-SCHEMES = ("roeso_adrc", "dob_adrc")
+__all__ = ["crane_sweep", "fig5_comparison", "reproduce"]
 
 
 def _prepare_dir(out_dir: str) -> str:
@@ -85,12 +84,55 @@ def plot_robustness(rows, title="Fig. 5: ISE against the controllers' beta scale
     return fig
 
 
+def crane_sweep(scenario: CraneScenario, points, **kw):
+    """:func:`~dobadrc.simulation.run_sweep` on the crane, with its extra columns
+    (``reached_target``, ``end_effector_error_m``)."""
+
+    def extra(res):
+        ee = end_effector_error(res, scenario)
+        return {"reached_target": res.completed and ee < 0.01, "end_effector_error_m": ee}
+
+    return run_sweep(
+        scenario.to_scenario(),
+        points,
+        extra=extra,
+        columns_extra=("reached_target", "end_effector_error_m"),
+        **kw,
+    )
+
+
+def fig5_comparison(rows) -> dict:
+    """The paper's statements on Fig. 5, checked on the sweep rows (computed, not written).
+
+    Per scheme: the beta scale where ISE_y1 is smallest (interior or at an edge), whether
+    ISE_y2 grows monotonically with beta, and the order of magnitude of ISE_y1 at s = 1.
+    """
+    out = {}
+    for scheme in SCHEMES:
+        r = sorted((x for x in rows if x["scheme"] == scheme), key=lambda x: x["beta_scale"])
+        if len(r) < 3:
+            continue
+        b = np.array([x["beta_scale"] for x in r])
+        i1 = np.array([x["ISE_y1"] for x in r], dtype=float)
+        i2 = np.array([x["ISE_y2"] for x in r], dtype=float)
+        k = int(np.nanargmin(i1))
+        nom = int(np.argmin(np.abs(b - 1.0)))
+        out[scheme] = {
+            "ISE_y1_argmin_beta_scale": float(b[k]),
+            "ISE_y1_min_is_interior": 0 < k < b.size - 1,
+            "ISE_y2_increasing_with_beta": bool(np.all(np.diff(i2) > 0)),
+            "ISE_y1_at_nominal": float(i1[nom]),
+            "ISE_y1_order_of_magnitude": int(np.floor(np.log10(i1[nom]))),
+        }
+    return out
+
+
 def _convergence(scenario, schemes, nominal):
     """Relative ISE change when the tolerances are tightened 100x (reference integrator too)."""
     worst = 0.0
     details = {}
     for scheme in schemes:
-        tight = simulate(
+        tight = simulate_crane(
             scenario,
             scheme,
             "fast",
@@ -100,7 +142,7 @@ def _convergence(scenario, schemes, nominal):
         )
         d = {}
         for key in ("ISE_y1", "ISE_y2"):
-            a, b = getattr(nominal[scheme], key), getattr(tight, key)
+            a, b = nominal[scheme].ISE(key[4:]), tight.ISE(key[4:])
             d[key] = abs(a - b) / abs(b) if b else float("nan")
             worst = max(worst, d[key])
         details[scheme] = d
@@ -109,7 +151,7 @@ def _convergence(scenario, schemes, nominal):
 
 def reproduce(
     out_dir: str,
-    scenario: Scenario | None = None,
+    scenario: CraneScenario | None = None,
     sweep: bool = True,
     sweep_points: int = 21,
     engine: str = "fast",
@@ -139,20 +181,20 @@ def reproduce(
     dict
         The content of ``summary.json``.
     """
-    from ..analysis import fig2
+    from ...analysis import fig2
 
-    scenario = scenario or Scenario()
+    scenario = scenario or CraneScenario()
     if int(sweep_points) != sweep_points or sweep_points < 1:
         raise ValueError(f"sweep points must be an integer >= 1 (got {sweep_points!r})")
     t_start = time.perf_counter()
     tmp = _prepare_dir(out_dir)
     try:
-        nominal = {s: simulate(scenario, s, engine) for s in SCHEMES}
+        nominal = {s: simulate_crane(scenario, s, engine) for s in SCHEMES}
         worst, conv = _convergence(scenario, SCHEMES, nominal)
         log(f"nominal runs done; ISE converged to {worst:.1e} relative (tolerances 100x tighter)")
         _savefig(fig2(), os.path.join(tmp, "fig2_bode.png"))
         _savefig(
-            plot_tracking([nominal[s] for s in SCHEMES], [SCHEME_LABELS[s] for s in SCHEMES]),
+            plot_channels([nominal[s] for s in SCHEMES], [SCHEME_LABELS[s] for s in SCHEMES]),
             os.path.join(tmp, "fig4_tracking.png"),
         )
         sampled = None
@@ -171,7 +213,7 @@ def reproduce(
                 "continuous": cont,
                 "relative_ISE_change": {
                     s: {
-                        k: (getattr(nominal[s], k) - cont[s][k]) / cont[s][k]
+                        k: (nominal[s].ISE(k[4:]) - cont[s][k]) / cont[s][k]
                         for k in ("ISE_y1", "ISE_y2")
                     }
                     for s in SCHEMES
@@ -189,7 +231,7 @@ def reproduce(
         rows = []
         if sweep:
             pts = grid_points(SCHEMES, np.linspace(0.5, 1.5, int(sweep_points)))
-            rows = run_sweep(
+            rows = crane_sweep(
                 scenario,
                 pts,
                 engine=engine,
@@ -199,7 +241,9 @@ def reproduce(
             _savefig(plot_robustness(rows), os.path.join(tmp, "fig5_robustness.png"))
         summary = {
             "scenario": scenario.to_dict(),
-            "nominal": {s: nominal[s].summary() for s in SCHEMES},
+            "nominal": {s: crane_record(nominal[s], scenario) for s in SCHEMES},
+            "injection": scenario.disturbance,
+            "fig5_comparison": fig5_comparison(rows),
             "convergence": {
                 "max_relative_ISE_change": worst,
                 "per_scheme": conv,
@@ -248,6 +292,42 @@ def reproduce(
     return summary
 
 
+def _fig5_paragraph(summary) -> list:
+    cmp_ = summary.get("fig5_comparison") or {}
+    if not cmp_:
+        return []
+    inj = summary["injection"]
+    lines = [
+        "### Fig. 5, side by side with the paper",
+        "",
+        f"Disturbances injected as `{inj}` "
+        + ("(generalised forces F, tau: SPEC's default)." if inj == "force" else "(variant)."),
+        "The paper says ISE_y1 is smallest at the nominal beta and grows for larger and smaller "
+        "beta, ISE_y2 falls as beta falls, and its ISE_y1 axis is in units of 1e-3. This sweep:",
+        "",
+        "| statement | " + " | ".join(SCHEME_LABELS[s] for s in cmp_) + " |",
+        "| --- | " + " | ".join("---" for _ in cmp_) + " |",
+    ]
+
+    def yes(v):
+        return "yes" if v else "**no**"
+
+    def where(c):
+        return f"{yes(c['ISE_y1_min_is_interior'])} (s = {c['ISE_y1_argmin_beta_scale']:.3g})"
+
+    def magnitude(c):
+        return f"{c['ISE_y1_at_nominal']:.3g} ({yes(c['ISE_y1_order_of_magnitude'] == -3)})"
+
+    rows = [
+        ("ISE_y1 minimal at an interior beta (where)", where),
+        ("ISE_y2 increases with beta", lambda c: yes(c["ISE_y2_increasing_with_beta"])),
+        ("ISE_y1 at s = 1 (order 1e-3?)", magnitude),
+    ]
+    for label, fn in rows:
+        lines.append(f"| {label} | " + " | ".join(fn(c) for c in cmp_.values()) + " |")
+    return lines + [""]
+
+
 def _report(summary) -> str:
     sc = summary["scenario"]
     nom = summary["nominal"]
@@ -257,7 +337,7 @@ def _report(summary) -> str:
         "Reproduction of section III of the paper with the settings of SPEC.md section 2: "
         f"y1 loop (n = 2) wn = {sc['y1']['wn']}, zeta = {sc['y1']['zeta']}, eps = "
         f"{sc['y1']['eps']}; y2 loop (n = 4) wn = {sc['y2']['wn']}, zeta = {sc['y2']['zeta']}, "
-        f"eps = {sc['y2']['eps']}; eps on the {sc['eps_on']}; disturbance mode "
+        f"eps = {sc['y2']['eps']}; eps on the {sc['eps_on']}; disturbance injection "
         f"`{sc['disturbance']}`; references from t0 = {sc['t0']} s to tf = {sc['tf']} s, "
         f"horizon T = {sc['T']} s, target end effector {sc['target']} m.",
         "",
@@ -314,6 +394,7 @@ def _report(summary) -> str:
                         cells.append(f"{r[key]:.4g}" + ("" if r["stable"] else " (unstable)"))
             lines.append(f"| {b:.3g} | " + " | ".join(cells) + " |")
         lines += ["", "![Fig. 5](fig5_robustness.png)", ""]
+        lines += _fig5_paragraph(summary)
     if "sampled" in summary:
         from .sampled_study import study_table
 

@@ -10,9 +10,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..design import DISCRETIZATIONS
-from ..simulation import Scenario, simulate
-from ..simulation.closed_loop import build_run, run_fast_batch
+from ...design import DISCRETIZATIONS
+from ...simulation import build, run_batch
+from ...simulation.stability import spectral_abscissa
+from .runs import simulate_crane
+from .scenario import CraneScenario
 
 __all__ = ["STUDY_TS", "instability_onset", "plot_sampled_study", "sampled_study", "study_table"]
 
@@ -21,7 +23,7 @@ SCHEMES = ("roeso_adrc", "dob_adrc")
 
 
 def instability_onset(
-    scenario: Scenario,
+    scenario: CraneScenario,
     scheme: str,
     method: str,
     lo: float = 1e-4,
@@ -30,13 +32,12 @@ def instability_onset(
     rtol: float = 1e-4,
 ):
     """Smallest Ts where the crane's sampled loop, linearised at its operating point, is
-    unstable (scan then bisection on :func:`sampled_operating_point_abscissa`); ``None`` if
+    unstable (scan then bisection on the sampled loop's spectral abscissa); ``None`` if
     stable over ``[lo, hi]``."""
-    from ..simulation.closed_loop import operating_point_abscissa
 
     def unstable(ts):
-        st = build_run(scenario.replace(sample_time=float(ts), discretization=method), scheme)
-        return not operating_point_abscissa(st) < 0.0
+        sc = scenario.replace(sample_time=float(ts), discretization=method)
+        return not spectral_abscissa(build(sc.to_scenario(scheme))) < 0.0
 
     grid = np.geomspace(lo, hi, int(points_per_decade * np.log10(hi / lo)) + 1)
     prev = None
@@ -54,7 +55,7 @@ def instability_onset(
 
 
 def sampled_study(
-    scenario: Scenario | None = None,
+    scenario: CraneScenario | None = None,
     sample_times=STUDY_TS,
     methods=DISCRETIZATIONS,
     schemes=SCHEMES,
@@ -70,10 +71,10 @@ def sampled_study(
         onset of instability of the linearised sampled loop (:func:`instability_onset`).
     """
     # discretisation alone: no limits, no delay (those are studied by the scenario's own run)
-    sc = (scenario or Scenario()).replace(
+    sc = (scenario or CraneScenario()).replace(
         sample_time=None, voltage_limit=None, rate_limit=None, delay=False, observer_input="applied"
     )
-    cont = {s: simulate(sc, s, record=False) for s in schemes}
+    cont = {s: simulate_crane(sc, s, record=False) for s in schemes}
     rows = []
     first = {}
     for m in methods:
@@ -81,23 +82,25 @@ def sampled_study(
         for s in schemes:
             first[m][s] = instability_onset(sc, s, m)
             for ts in sample_times:
-                st = build_run(sc.replace(sample_time=float(ts), discretization=m), s)
-                r = run_fast_batch([st], False, sc.solver.rtol, sc.solver.atol)[0]
+                sm = sc.replace(sample_time=float(ts), discretization=m)
+                r = run_batch([build(sm.to_scenario(s))])[0]
                 row = {
                     "method": m,
                     "scheme": s,
                     "sample_time": float(ts),
                     "stable": r.stable,
                     "status": r.status,
-                    "ISE_y1": r.ISE_y1,
-                    "ISE_y2": r.ISE_y2,
+                    "ISE_y1": r.ISE("y1"),
+                    "ISE_y2": r.ISE("y2"),
                 }
                 for key in ("ISE_y1", "ISE_y2"):
-                    ref = getattr(cont[s], key)
-                    row["d" + key] = (getattr(r, key) - ref) / ref if r.stable else float("nan")
+                    ref = cont[s].ISE(key[4:])
+                    row["d" + key] = (row[key] - ref) / ref if r.stable else float("nan")
                 rows.append(row)
     return {
-        "continuous": {s: {"ISE_y1": cont[s].ISE_y1, "ISE_y2": cont[s].ISE_y2} for s in schemes},
+        "continuous": {
+            s: {"ISE_y1": cont[s].ISE("y1"), "ISE_y2": cont[s].ISE("y2")} for s in schemes
+        },
         "rows": rows,
         "first_unstable": first,
     }

@@ -214,9 +214,7 @@ class CraneScenario:
         """
         gains, y_f = nominal_model(self.nominal, self.target)
         motors = self.motor_model
-        b1, b2 = (
-            (gains["beta11_star"], gains["beta22_star"]) if motors else (1.0, gains["beta22"])
-        )
+        b1, b2 = (gains["beta11_star"], gains["beta22_star"]) if motors else (1.0, gains["beta22"])
         in1, in2 = (1, 0) if motors else (0, 1)  # inputs driven by y1, y2
         f1, f2 = (2, 3) if motors else (0, 1)  # generalised-force inputs
         vl = self.voltage_limit or (None, None)

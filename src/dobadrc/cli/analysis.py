@@ -1,0 +1,159 @@
+"""``dobadrc bode`` and ``dobadrc discrete``: frequency responses and sampled-data limits on
+the nominal chain."""
+
+from __future__ import annotations
+
+from .._json import json_safe
+from .common import UsageError, csv_text, float_list, save_figure, write_text
+
+__all__ = ["add_bode", "add_discrete"]
+
+
+def add_bode(sub):
+    p = sub.add_parser("bode", help="Bode magnitudes of the sensitivity functions (Fig. 2)")
+    p.add_argument("--order", type=int, required=True, help="plant order n >= 1")
+    p.add_argument("--wn", type=float, required=True, help="natural frequency [rad/s], > 0")
+    p.add_argument("--zeta", type=float, required=True, help="damping ratio, > 0")
+    p.add_argument("--eps", type=float, required=True, help="separation factor in (0, 1)")
+    p.add_argument("--eps-on", choices=("observer", "controller"), default="observer")
+    p.add_argument("--omega", type=float_list, help="comma-separated frequencies [rad/s]")
+    p.add_argument("--wmin", type=float, default=1e-2, help="lowest frequency [rad/s]")
+    p.add_argument("--wmax", type=float, default=1e3, help="highest frequency [rad/s]")
+    p.add_argument("--points", type=int, default=200, help="number of log-spaced frequencies")
+    p.add_argument("--csv", help="write the magnitudes (dB) to this CSV file")
+    p.add_argument("--png", help="write a Bode magnitude figure to this PNG file")
+    p.add_argument(
+        "--sample-time",
+        type=float,
+        metavar="TS",
+        help="add the sampled-data responses (controller at TS s, ZOH chain)",
+    )
+    p.add_argument(
+        "--discretization", choices=("zoh", "tustin", "euler", "direct"), default="tustin"
+    )
+    p.set_defaults(func=_run_bode)
+
+
+def add_discrete(sub):
+    p = sub.add_parser("discrete", help="sampled-data analysis on the nominal chain")
+    p.add_argument("--order", type=int, required=True, help="plant order n >= 1")
+    p.add_argument("--wn", type=float, required=True)
+    p.add_argument("--zeta", type=float, required=True)
+    p.add_argument("--eps", type=float, required=True)
+    p.add_argument("--eps-on", choices=("observer", "controller"), default="observer")
+    p.add_argument("--scheme", choices=("roeso_adrc", "dob_adrc"), required=True)
+    p.add_argument("--discretization", choices=("zoh", "tustin", "euler", "direct"), required=True)
+    p.add_argument("--beta", type=float, default=1.0, help="input gain (default 1)")
+    p.add_argument(
+        "--max-stable-ts",
+        action="store_true",
+        help="print the largest Ts below which the sampled loop is always stable",
+    )
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_run_discrete)
+
+
+def _run_discrete(args):
+    import json
+    import math
+
+    from ..analysis import max_stable_sample_time
+    from ..design import make_controller, tuning_from_bandwidth
+
+    if not args.max_stable_ts:
+        raise UsageError("nothing to do: give --max-stable-ts")
+    t = tuning_from_bandwidth(args.order, args.wn, args.zeta, args.eps, args.eps_on)
+    c = make_controller(args.scheme, args.order, args.beta, t)
+    r = max_stable_sample_time(c, args.discretization)
+    ts = r["max_stable_sample_time"]
+    if args.json:
+        print(
+            json.dumps(
+                json_safe(
+                    {
+                        **r,
+                        "max_stable_sample_time": ts if math.isfinite(ts) else None,
+                        "stable_over_whole_scan": not math.isfinite(ts),
+                        "order": args.order,
+                        "wn": args.wn,
+                        "zeta": args.zeta,
+                        "eps": args.eps,
+                        "eps_on": args.eps_on,
+                    }
+                ),
+                indent=2,
+            )
+        )
+    elif math.isfinite(ts):
+        print(
+            f"{args.scheme}, {args.discretization}: the sampled loop on the nominal chain is "
+            f"stable for every Ts < {ts:.6g} s (spectral radius "
+            f"{r['spectral_radius_below']:.6f} just below, {r['spectral_radius_above']:.6f} "
+            "just above)"
+        )
+    else:
+        print(
+            f"{args.scheme}, {args.discretization}: stable for every scanned Ts in "
+            f"[{r['scan'][0]:.3g}, {r['scan'][1]:.3g}] s"
+        )
+    return 0
+
+
+BODE_COLUMNS = (
+    "omega_rad_s",
+    "L_dB",
+    "one_minus_L_dB",
+    "L_one_minus_L_dB",
+    "one_minus_L_squared_dB",
+    "e_xi_roeso_dB",
+    "e_xi_dobadrc_dB",
+)
+
+
+def _run_bode(args):
+    import numpy as np
+
+    from ..analysis import disturbance_sensitivities, frequency_grid
+    from ..design import tuning_from_bandwidth
+
+    tuning = tuning_from_bandwidth(args.order, args.wn, args.zeta, args.eps, args.eps_on)
+    if args.omega is not None:
+        omega = np.asarray(args.omega, dtype=float)
+        if np.any(~np.isfinite(omega)) or np.any(omega <= 0):
+            raise ValueError("--omega values must be finite and > 0")
+    else:
+        omega = frequency_grid(args.wmin, args.wmax, args.points)
+    fr = disturbance_sensitivities(
+        args.order,
+        tuning,
+        omega,
+        title=f"n={args.order}, wn={args.wn:g}, zeta={args.zeta:g}, eps={args.eps:g} "
+        f"on {args.eps_on}",
+    )
+    table = np.column_stack([omega] + [fr.magnitude_db(name) for name in fr.names])
+    columns = BODE_COLUMNS
+    if args.sample_time is not None:
+        from ..analysis.sampled import sampled_e_xi
+
+        extra = []
+        for scheme in ("roeso_adrc", "dob_adrc"):
+            h = sampled_e_xi(
+                scheme, args.order, tuning, args.sample_time, args.discretization, omega
+            )
+            name = f"e_xi_{scheme.replace('_adrc', '').replace('dob', 'dobadrc')}_sampled"
+            fr.responses[name] = h
+            extra.append(fr.magnitude_db(name))
+        table = np.column_stack([table] + extra)
+        columns = BODE_COLUMNS + ("e_xi_roeso_sampled_dB", "e_xi_dobadrc_sampled_dB")
+    if args.csv:
+        write_text(args.csv, csv_text(columns, table))
+    if args.png:
+        fig = fr.plot()
+        save_figure(fig, args.png)
+    if not args.csv and not args.png:
+        head = ["omega[rad/s]", "L", "1-L", "L(1-L)", "(1-L)^2", "e/xi ROESO", "e/xi DOB"]
+        print("magnitudes in dB; " + fr.title)
+        print("".join(f"{h:>13s}" for h in head))
+        for row in table:
+            print("".join(f"{v:13.5g}" for v in row))
+    return 0

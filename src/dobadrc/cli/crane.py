@@ -1,0 +1,122 @@
+"""``dobadrc crane info|plot``: facts and a drawing of the paper's crane."""
+
+from __future__ import annotations
+
+from .common import Parser, save_figure
+
+__all__ = ["add_crane", "crane_info"]
+
+
+def add_crane(sub):
+    p = sub.add_parser("crane", help="the flexible moving crane: model facts and drawing")
+    csub = p.add_subparsers(dest="crane_command", parser_class=Parser, required=True)
+    info = csub.add_parser("info", help="linearisation, flat outputs, gains, final pose")
+    info.add_argument(
+        "--target",
+        nargs=2,
+        type=float,
+        metavar=("X", "Y"),
+        default=(2.5, 2.5),
+        help="end-effector target [m] (default 2.5 2.5)",
+    )
+    info.add_argument("--json", action="store_true", help="print JSON instead of a summary")
+    info.set_defaults(func=_run_crane_info)
+    plot = csub.add_parser("plot", help="draw the crane at the initial and final poses")
+    plot.add_argument("--out", required=True, help="PNG file to write")
+    plot.add_argument("--target", nargs=2, type=float, metavar=("X", "Y"), default=(2.5, 2.5))
+    plot.set_defaults(func=_run_crane_plot)
+
+
+def crane_info(target=(2.5, 2.5)) -> dict:
+    """Facts of the default crane as a JSON-ready dict (``dobadrc crane info --json``)."""
+    from ..plants import (
+        CraneParams,
+        end_effector,
+        flat_output_rows,
+        holding_inputs,
+        input_gains,
+        linearize,
+        rest_pose,
+    )
+
+    params = CraneParams()
+    lin = linearize(params)
+    r1, r3 = flat_output_rows(params)
+    q_f = rest_pose(params, float(target[0]), float(target[1]))
+    hold = holding_inputs(params, q_f)
+    X, Y = end_effector(params.to_array(), q_f)
+    return {
+        "M0": lin["M"].tolist(),
+        "K": lin["K"].tolist(),
+        "y1_row": r1.tolist(),
+        "y2_row": r3.tolist(),
+        **input_gains(params),
+        "q_final": q_f.tolist(),
+        "end_effector_final": [float(X), float(Y)],
+        "target": [float(target[0]), float(target[1])],
+        "y_final": [float(r1 @ q_f), float(r3 @ q_f)],
+        "holding_inputs": {k: float(hold[k]) for k in ("F", "tau", "E1", "E2")},
+        "link2_balance_residual": hold["link2_balance_residual"],
+        "params": params.as_dict(),
+        "units": {
+            "q": "m, rad, rad",
+            "F": "N",
+            "tau": "N m",
+            "E": "V",
+            "beta11_star": "(kg m/s^2)/V",
+            "beta22_star": "y2 units/s^4 per V",
+        },
+    }
+
+
+def _fmt_vec(v) -> str:
+    return ", ".join(f"{x:.6g}" for x in v)
+
+
+def _run_crane_info(args):
+    import json
+
+    info = crane_info(args.target)
+    if args.json:
+        print(json.dumps(info, indent=2))
+        return 0
+    print("Flexible moving crane (Table I), q = (x [m], th1 [rad], th2 [rad]) from upright")
+    print("M(0) [kg, kg m, kg m^2]:")
+    for row in info["M0"]:
+        print("   ", _fmt_vec(row))
+    print("K = Hessian of V at 0 [N/m, N m/rad]:")
+    for row in info["K"]:
+        print("   ", _fmt_vec(row))
+    print(
+        f"flat outputs (eq 24): y1 = [{_fmt_vec(info['y1_row'])}] . q,  "
+        f"y2 = [{_fmt_vec(info['y2_row'])}] . q"
+    )
+    print(f"beta22 = {info['beta22']:.6g}  (fourth derivative of y2 = beta22 tau + xi2)")
+    print(
+        f"beta11* = {info['beta11_star']:.6g} per V (E2),  "
+        f"beta22* = {info['beta22_star']:.6g} per V (E1)"
+    )
+    print(
+        f"target (X, Y) = ({_fmt_vec(info['target'])}) m -> rest pose "
+        f"q = ({_fmt_vec(info['q_final'])})"
+    )
+    print(f"flat-output targets y1, y2 = {_fmt_vec(info['y_final'])}")
+    h = info["holding_inputs"]
+    print(
+        f"holding inputs: F = {h['F']:.6g} N, tau = {h['tau']:.6g} N m, "
+        f"E1 = {h['E1']:.6g} V, E2 = {h['E2']:.6g} V"
+    )
+    return 0
+
+
+def _run_crane_plot(args):
+    from ..plants import CraneParams, rest_pose
+    from ..plants.crane_drawing import plot_poses
+
+    params = CraneParams()
+    q_f = rest_pose(params, args.target[0], args.target[1])
+    fig = plot_poses(
+        params, [(0.0, 0.0, 0.0), q_f], ["initial (upright)", "final"], target=args.target
+    )
+    save_figure(fig, args.out)
+    return 0

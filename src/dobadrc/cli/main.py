@@ -1,0 +1,57 @@
+"""The ``dobadrc`` command: the parser and the one-line error handling; each command's module
+parses its options and wires the library (no logic here).
+
+Every user error (bad flag, bad value, unwritable path) ends with one line on stderr and
+exit status 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import sys
+
+from .analysis import add_bode, add_discrete
+from .common import Parser, UsageError
+from .crane import add_crane
+from .reproduce import add_reproduce
+from .run import add_run
+from .sweep import add_sweep
+
+__all__ = ["build_parser", "main"]
+
+_COMMANDS = [add_bode, add_discrete, add_crane, add_reproduce, add_sweep, add_run]
+
+
+def build_parser() -> Parser:
+    """The full argument parser (one sub-parser per command)."""
+    parser = Parser(prog="dobadrc", description="DOB+ADRC design, analysis and simulation")
+    sub = parser.add_subparsers(dest="command", parser_class=Parser, required=True)
+    for add in _COMMANDS:
+        add(sub)
+    return parser
+
+
+def main(argv=None) -> int:
+    """Entry point of the ``dobadrc`` console script; returns the exit status."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    try:
+        args = build_parser().parse_args(argv)
+        return int(args.func(args) or 0)
+    except UsageError as exc:
+        msg = str(exc).replace("\n", " ") or "error"
+        if not msg.startswith("dobadrc"):
+            msg = f"dobadrc: error: {msg}"
+        print(msg, file=sys.stderr)
+        return 2
+    except (ValueError, OSError) as exc:
+        msg = str(exc).replace("\n", " ") or type(exc).__name__
+        print(f"dobadrc: error: {msg}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("dobadrc: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

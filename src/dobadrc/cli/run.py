@@ -1,0 +1,60 @@
+"""``dobadrc run CONFIG.toml --out DIR``: one closed loop of any plant from a config file."""
+
+from __future__ import annotations
+
+import json
+import os
+import warnings
+
+import numpy as np
+
+from .._json import json_safe
+from .common import UsageError, save_figure, write_text
+
+__all__ = ["add_run"]
+
+
+def add_run(sub):
+    p = sub.add_parser("run", help="simulate a configured plant and loop (TOML)")
+    p.add_argument("config", help="configuration file (see dobadrc.simulation.config)")
+    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--engine", choices=("fast", "reference"), default="fast")
+    p.add_argument("--scheme", help="set every channel's scheme (roeso_adrc, dob_adrc)")
+    p.set_defaults(func=_run)
+
+
+def _run(args):
+    from ..design import SCHEMES
+    from ..plants import PlantCompileWarning
+    from ..simulation import simulate
+    from ..simulation.config import load_config
+
+    if args.scheme is not None and args.scheme not in SCHEMES:
+        raise UsageError(f"--scheme: unknown scheme {args.scheme!r} (known: {', '.join(SCHEMES)})")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", PlantCompileWarning)
+        sc = load_config(args.config)
+    for w in caught:
+        print(f"dobadrc: warning: {w.message}", file=__import__("sys").stderr)
+    if args.scheme:
+        sc = sc.with_scheme(args.scheme)
+    try:
+        os.makedirs(args.out, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f"cannot create output folder {args.out}: {exc.strerror}") from None
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = simulate(sc, args.engine)
+    summary = res.summary()
+    summary["t_final"] = sc.t_final
+    summary["plant"] = sc.plant.name
+    sig = res.signals()
+    cols = list(sig)
+    table = np.column_stack([sig[c] for c in cols])
+    lines = [",".join(cols)] + [",".join(repr(float(v)) for v in row) for row in table]
+    write_text(os.path.join(args.out, "signals.csv"), "\n".join(lines) + "\n")
+    save_figure(res.plot(), os.path.join(args.out, "run.png"))
+    write_text(os.path.join(args.out, "summary.json"), json.dumps(json_safe(summary), indent=2))
+    ch = ", ".join(f"ISE_{k} = {v['ISE']:.6g}" for k, v in summary["channels"].items())
+    print(f"{res.status}; stable {res.stable}; engine {res.engine}; {ch}; wrote {args.out}/")
+    return 0

@@ -1,0 +1,135 @@
+"""``dobadrc sweep``: grids and Monte Carlo over the beta scale and plant parameters, for the
+crane scenario (default, or a crane ``--config``) or any plant (a ``--config`` with a
+``[plant]`` table)."""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+
+import numpy as np
+
+from .._json import json_safe
+from .common import UsageError, write_text
+from .reproduce import add_sampling_options, scenario_from_args
+
+__all__ = ["add_sweep"]
+
+
+def add_sweep(sub):
+    p = sub.add_parser("sweep", help="grids and Monte Carlo over beta scale and plant parameters")
+    p.add_argument("--scheme", default="roeso_adrc,dob_adrc", help="comma-separated schemes")
+    p.add_argument("--beta-scales", default="0.5:1.5:21", help="START:STOP:NUM or a number")
+    p.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="NAME=START:STOP:NUM",
+        help="grid over a parameter of the simulated plant (repeatable); the controllers "
+        "keep their model",
+    )
+    p.add_argument("--monte-carlo", type=int, metavar="N", help="N random plants")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument(
+        "--spread", type=float, default=0.1, help="Monte Carlo: each parameter x (1 + spread U)"
+    )
+    p.add_argument("--mc-params", help="comma-separated parameters to perturb")
+    p.add_argument("--workers", type=int, help="threads (default: all cores)")
+    p.add_argument("--engine", choices=("fast", "reference"), default="fast")
+    p.add_argument("--config", help="crane scenario TOML, or a generic config with [plant]")
+    p.add_argument("--disturbance", choices=("force", "voltage", "none"), help="crane only")
+    p.add_argument("--out", default="sweep_out", help="output folder (sweep.csv, summary.json)")
+    add_sampling_options(p)
+    p.set_defaults(func=_run_sweep)
+
+
+def _run_sweep(args):
+    from ..design import SCHEMES
+    from ..simulation import grid_points, monte_carlo_points, run_sweep
+    from ..simulation.config import is_generic_config, load_config
+    from ..simulation.sweep import parse_range
+
+    schemes = [s.strip() for s in args.scheme.split(",") if s.strip()]
+    for s in schemes:
+        if s not in SCHEMES:
+            raise UsageError(f"--scheme: unknown scheme {s!r} (known: {', '.join(SCHEMES)})")
+    betas = parse_range(args.beta_scales, "--beta-scales")
+    if np.any(betas <= 0):
+        raise UsageError("--beta-scales must be > 0")
+    if args.workers is not None and args.workers < 1:
+        raise UsageError("--workers must be >= 1")
+    params = {}
+    for item in args.param:
+        if "=" not in item:
+            raise UsageError(f"--param must be NAME=START:STOP:NUM (got {item!r})")
+        name, rng = item.split("=", 1)
+        params[name.strip()] = parse_range(rng, f"--param {name}")
+    generic = bool(args.config) and is_generic_config(args.config)
+    if generic:
+        scenario = load_config(args.config)
+        meta = {"config": os.path.abspath(args.config)}
+        physical = list(scenario.plant.param_names)
+    else:
+        from ..experiments.crane.reproduce import crane_sweep
+        from ..plants.crane_plant import PHYSICAL_PARAMS
+
+        crane_sc = scenario_from_args(args)
+        scenario = crane_sc.to_scenario()
+        meta = {"scenario": crane_sc.to_dict()}
+        physical = [p for p in PHYSICAL_PARAMS if p != "g"]
+    plant = scenario.plant
+    for name in params:
+        plant.param_index(name)
+    if args.monte_carlo is not None:
+        if params:
+            raise UsageError("--param and --monte-carlo cannot be combined")
+        names = args.mc_params.split(",") if args.mc_params else physical
+        nominal = dict(zip(plant.param_names, scenario.plant_params(), strict=True))
+        pts = monte_carlo_points(
+            schemes, betas, args.monte_carlo, args.seed, args.spread, names, nominal
+        )
+    else:
+        pts = grid_points(schemes, betas, params, plant)
+    try:
+        os.makedirs(args.out, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f"cannot create output folder {args.out}: {exc.strerror}") from None
+    if not os.access(args.out, os.W_OK):
+        raise UsageError(f"output folder {args.out} is not writable")
+    t0 = time.perf_counter()
+    common = dict(
+        engine=args.engine, workers=args.workers, csv_path=os.path.join(args.out, "sweep.csv")
+    )
+    if generic:
+        rows = run_sweep(scenario, pts, **common)
+    else:
+        rows = crane_sweep(crane_sc, pts, **common)
+    elapsed = time.perf_counter() - t0
+    summary = {**meta, "runs": len(rows), "elapsed_s": elapsed, "engine": args.engine}
+    summary["per_scheme"] = {}
+    for s in schemes:
+        r = [row for row in rows if row["scheme"] == s]
+        ok = [row for row in r if row["stable"]]
+        entry = {"runs": len(r), "stable": len(ok)}
+        for name in scenario.channel_names:
+            key = f"ISE_{name}"
+            v = np.array([row[key] for row in ok], dtype=float)
+            if v.size:
+                entry[key] = {
+                    "median": float(np.median(v)),
+                    "min": float(v.min()),
+                    "max": float(v.max()),
+                    "p95": float(np.percentile(v, 95)),
+                }
+        summary["per_scheme"][s] = entry
+        med = ", ".join(
+            f"median {k} {entry[k]['median']:.4g}" for k in entry if k.startswith("ISE_")
+        )
+        print(f"{s}: {len(ok)}/{len(r)} stable" + (f", {med}" if med else ""))
+    write_text(os.path.join(args.out, "summary.json"), json.dumps(json_safe(summary), indent=2))
+    print(
+        f"{len(rows)} runs in {elapsed:.2f} s ({len(rows) / max(elapsed, 1e-9):.0f} runs/s); "
+        f"wrote {args.out}/sweep.csv"
+    )
+    return 0

@@ -1,0 +1,331 @@
+"""The configuration file of ``dobadrc run`` / ``dobadrc sweep --config`` (TOML) -> Scenario.
+
+Contract (names kept, more may be added)::
+
+    t_final = 5.0                  # s
+    [plant]
+    kind = "python"                # "python" | "lti" | "crane" | "pendulum" | "dc_motor" | ...
+    file = "my_plant.py"           # "python": relative to the config file (or module = "pkg.mod")
+    rhs = "my_rhs"                 # f(t, x, u, p) -> dx/dt
+    output = "my_out"              # h(t, x, u, p) -> y
+    x0 = [0.0, 0.0]                # ("lti": A, B, C, D as lists of rows)
+    [plant.params]                 # p in this order; built-ins: overrides by name
+    J = 0.05
+    [[channel]]
+    name = "theta"; output = 0; input = 0; order = 2; scheme = "dob_adrc"
+    beta = 20.0; wn = 6.0; zeta = 1.0; eps = 0.2; eps_on = "observer"
+    feedforward = true; beta_scale = 1.0
+    # sampled: sample_time, discretization, limit, rate_limit, delay, observer_input
+    [channel.reference]
+    kind = "bezier"                # initial, final, t0, tf, r | "constant": value
+    [[disturbance]]
+    input = 0; kind = "step"       # step: amplitude, time | sine: amplitude, omega, phase, start
+                                   # spec: amplitude, step, step_time
+    [solver]                       # rtol, atol, output_dt, max_steps
+
+Every error names the field (``channel[0].wn: ...``).
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+import math
+import os
+import sys
+import tomllib
+
+import numpy as np
+
+from ..disturbances import Sine, SpecWaveform, Step
+from ..plants import BUILTIN, Plant
+from ..references import Constant, RestToRest
+from .loop import Channel, Scenario, SolverSettings
+
+__all__ = ["load_config", "scenario_from_config"]
+
+_TOP = {"t_final", "plant", "channel", "disturbance", "solver", "name"}
+_CHANNEL = {
+    "name", "output", "input", "order", "scheme", "beta", "wn", "zeta", "eps", "eps_on",
+    "feedforward", "beta_scale", "reference", "sample_time", "discretization", "limit",
+    "rate_limit", "delay", "observer_input",
+}  # fmt: skip
+_DIST = {
+    "step": ("amplitude", "time"),
+    "sine": ("amplitude", "omega", "phase", "start"),
+    "spec": ("amplitude", "step", "step_time"),
+}
+
+
+def _err(field, msg):
+    return ValueError(f"config {field}: {msg}")
+
+
+def _table(v, field):
+    if not isinstance(v, dict):
+        raise _err(field, "must be a table")
+    return v
+
+
+def _unknown(d, allowed, field):
+    for k in d:
+        if k not in allowed:
+            raise _err(
+                f"{field}.{k}" if field else k, f"unknown key (known: {', '.join(sorted(allowed))})"
+            )
+
+
+def _number(v, field, positive=False):
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        raise _err(field, f"must be a finite number (got {v!r})")
+    if positive and v <= 0:
+        raise _err(field, f"must be > 0 (got {v!r})")
+    return float(v)
+
+
+def _index(v, field):
+    if isinstance(v, bool) or not isinstance(v, int) or v < 0:
+        raise _err(field, f"must be an index >= 0 (got {v!r})")
+    return v
+
+
+def _load_module(pl, base_dir):
+    if "file" in pl:
+        path = pl["file"]
+        if not isinstance(path, str):
+            raise _err("plant.file", "must be a path")
+        path = os.path.join(base_dir, path)
+        if not os.path.isfile(path):
+            raise _err("plant.file", f"{path} does not exist")
+        name = "dobadrc_user_" + os.path.splitext(os.path.basename(path))[0]
+        spec = importlib.util.spec_from_file_location(name, path)
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules[name] = mod
+        try:
+            spec.loader.exec_module(mod)
+        except Exception as exc:
+            raise _err("plant.file", f"{path} failed to import: {exc}") from None
+        return mod
+    if "module" in pl:
+        try:
+            return importlib.import_module(pl["module"])
+        except Exception as exc:
+            raise _err("plant.module", f"cannot import {pl['module']!r}: {exc}") from None
+    raise _err("plant", 'kind "python" needs file or module')
+
+
+def _plant(pl, base_dir, need_inputs=1) -> Plant:
+    pl = _table(pl, "plant")
+    kind = pl.get("kind")
+    params = _table(pl.get("params", {}), "plant.params")
+    for k, v in params.items():
+        _number(v, f"plant.params.{k}")
+    x0 = pl.get("x0")
+    if kind == "python":
+        _unknown(pl, {"kind", "file", "module", "rhs", "output", "x0", "params", "name"}, "plant")
+        mod = _load_module(pl, base_dir)
+        fns = []
+        for key in ("rhs", "output"):
+            if key not in pl:
+                raise _err(f"plant.{key}", "missing (name of a function in the plant file)")
+            fn = getattr(mod, str(pl[key]), None)
+            if not callable(fn):
+                raise _err(f"plant.{key}", f"no function {pl[key]!r} in the plant file")
+            fns.append(fn)
+        if x0 is None:
+            raise _err("plant.x0", "missing (the initial state fixes the number of states)")
+        x0 = np.asarray(x0, dtype=float)
+        p = np.array(list(params.values()), dtype=float)
+        try:
+            y = np.asarray(fns[1](0.0, x0.copy(), np.zeros(64), p), dtype=float)
+            nu = _count_inputs(fns[0], x0, p)
+        except ValueError:
+            raise
+        except Exception as exc:
+            raise _err("plant.output", f"failed at x0: {exc}") from None
+        stem = os.path.splitext(os.path.basename(pl.get("file", pl.get("module", "plant"))))[0]
+        try:
+            return Plant.from_functions(
+                fns[0], fns[1], states=x0.size, inputs=max(nu, need_inputs),
+                outputs=max(y.size, 1), params=params, x0=x0, name=pl.get("name", stem),
+            )  # fmt: skip
+        except ValueError as exc:
+            raise _err("plant", str(exc)) from None
+    if kind == "lti":
+        _unknown(pl, {"kind", "A", "B", "C", "D", "x0", "name"}, "plant")
+        mats = []
+        for key in ("A", "B", "C"):
+            if key not in pl:
+                raise _err(f"plant.{key}", "missing (a list of rows)")
+            mats.append(pl[key])
+        mats.append(pl.get("D", []))
+        try:
+            return Plant.from_lti(tuple(mats), x0=x0, name=pl.get("name", "lti"))
+        except (ValueError, TypeError) as exc:
+            raise _err("plant", str(exc)) from None
+    if kind in BUILTIN:
+        _unknown(pl, {"kind", "params", "x0", "order"}, "plant")
+        if kind == "crane":
+            from ..plants import CraneParams, crane_plant
+
+            try:
+                return crane_plant(CraneParams().replace(**params))
+            except ValueError as exc:
+                raise _err("plant.params", str(exc)) from None
+        kw = {} if x0 is None else {"x0": x0}
+        if kind == "chain":
+            kw["n"] = pl.get("order", 2)
+        plant = BUILTIN[kind](**kw)
+        try:
+            plant.params = plant.with_params(**params)
+        except ValueError as exc:
+            raise _err("plant.params", str(exc)) from None
+        return plant
+    raise _err("plant.kind", f"must be python, lti or one of {', '.join(BUILTIN)} (got {kind!r})")
+
+
+def _count_inputs(f, x0, p):
+    """Smallest number of inputs ``f`` accepts and returns the right shape for."""
+    last = None
+    for nu in range(1, 17):
+        try:
+            v = np.asarray(f(0.0, x0.copy(), np.zeros(nu), p), dtype=float)
+        except IndexError as exc:
+            last = exc
+            continue
+        except Exception as exc:
+            raise _err("plant.rhs", f"failed at x0: {exc}") from None
+        if v.shape != x0.shape:
+            raise _err("plant.rhs", f"must return shape {x0.shape} (got {v.shape})")
+        return nu
+    raise _err("plant.rhs", f"failed at x0 for every input count: {last}")
+
+
+def _reference(d, field):
+    d = _table(d, field)
+    kind = d.get("kind", "bezier")
+    if kind == "bezier":
+        _unknown(d, {"kind", "initial", "final", "t0", "tf", "r"}, field)
+        kw = {k: _number(d[k], f"{field}.{k}") for k in ("initial", "final", "t0", "tf") if k in d}
+        if "r" in d:
+            kw["r"] = _index(d["r"], f"{field}.r")
+        try:
+            return RestToRest(**kw)
+        except ValueError as exc:
+            raise _err(field, str(exc)) from None
+    if kind == "constant":
+        _unknown(d, {"kind", "value"}, field)
+        return Constant(_number(d.get("value", 0.0), f"{field}.value"))
+    raise _err(f"{field}.kind", f"must be bezier or constant (got {kind!r})")
+
+
+def _channel(d, k):
+    f = f"channel[{k}]"
+    d = _table(d, f)
+    _unknown(d, _CHANNEL, f)
+    kw = {}
+    for key in ("output", "input"):
+        kw[key] = _index(d.get(key, 0), f"{f}.{key}")
+    for key in ("order",):
+        if key not in d:
+            raise _err(f"{f}.order", "missing")
+        kw["order"] = _index(d["order"], f"{f}.order")
+    for key in ("beta", "wn", "zeta", "eps"):
+        if key not in d:
+            raise _err(f"{f}.{key}", "missing")
+    kw["beta"] = _number(d["beta"], f"{f}.beta")
+    kw["tuning"] = tuple(_number(d[k], f"{f}.{k}", positive=True) for k in ("wn", "zeta", "eps"))
+    if "reference" in d:
+        kw["reference"] = _reference(d["reference"], f"{f}.reference")
+    for key in ("scheme", "eps_on", "discretization", "observer_input", "name"):
+        if key in d:
+            if not isinstance(d[key], str):
+                raise _err(f"{f}.{key}", "must be a string")
+            kw[key] = d[key]
+    kw.setdefault("scheme", "dob_adrc")
+    for key in ("beta_scale", "sample_time", "rate_limit"):
+        if key in d:
+            kw[key] = _number(d[key], f"{f}.{key}", positive=True)
+    if "feedforward" in d:
+        v = d["feedforward"]
+        kw["feedforward"] = v if isinstance(v, bool) else _number(v, f"{f}.feedforward")
+    if "delay" in d:
+        if not isinstance(d["delay"], bool):
+            raise _err(f"{f}.delay", "must be true or false")
+        kw["delay"] = d["delay"]
+    if "limit" in d:
+        v = d["limit"]
+        kw["limit"] = (
+            tuple(_number(x, f"{f}.limit") for x in v)
+            if isinstance(v, list)
+            else _number(v, f"{f}.limit", positive=True)
+        )
+    try:
+        return Channel(**kw)
+    except ValueError as exc:
+        raise _err(f, str(exc).removeprefix("channel ")) from None
+
+
+def _disturbance(d, k):
+    f = f"disturbance[{k}]"
+    d = _table(d, f)
+    kind = d.get("kind")
+    if kind not in _DIST:
+        raise _err(f"{f}.kind", f"must be one of {', '.join(_DIST)} (got {kind!r})")
+    _unknown(d, {"input", "kind", *_DIST[kind]}, f)
+    kw = {k2: _number(d[k2], f"{f}.{k2}") for k2 in _DIST[kind] if k2 in d}
+    inp = _index(d.get("input", 0), f"{f}.input")
+    try:
+        return {"step": Step, "sine": Sine, "spec": SpecWaveform}[kind](inp, **kw)
+    except (TypeError, ValueError) as exc:
+        raise _err(f, str(exc)) from None
+
+
+def scenario_from_config(data: dict, base_dir: str = ".") -> Scenario:
+    """Build a :class:`Scenario` from a configuration dict (TOML-shaped)."""
+    _unknown(data, _TOP, "")
+    if "plant" not in data:
+        raise _err("plant", "missing")
+    wanted = [c.get("input", 0) for c in data.get("channel", []) if isinstance(c, dict)]
+    wanted += [d.get("input", 0) for d in data.get("disturbance", []) if isinstance(d, dict)]
+    need = max([int(v) + 1 for v in wanted if isinstance(v, int) and v >= 0] or [1])
+    plant = _plant(data["plant"], base_dir, need)
+    chans = data.get("channel")
+    if not isinstance(chans, list) or not chans:
+        raise _err("channel", "need at least one [[channel]]")
+    channels = [_channel(c, k) for k, c in enumerate(chans)]
+    dists = [_disturbance(d, k) for k, d in enumerate(data.get("disturbance", []))]
+    solver = SolverSettings()
+    if "solver" in data:
+        s = _table(data["solver"], "solver")
+        _unknown(s, {"rtol", "atol", "output_dt", "max_steps"}, "solver")
+        try:
+            solver = SolverSettings(**s)
+        except (TypeError, ValueError) as exc:
+            raise _err("solver", str(exc)) from None
+    t_final = _number(data.get("t_final", 10.0), "t_final", positive=True)
+    try:
+        return Scenario(plant, channels, dists, t_final, solver, name=str(data.get("name", "")))
+    except ValueError as exc:
+        raise _err("channel" if "channel" in str(exc) else "scenario", str(exc)) from None
+
+
+def load_config(path: str) -> Scenario:
+    """Read a configuration file (see module docstring); errors name the field or the line."""
+    try:
+        with open(path, "rb") as fh:
+            data = tomllib.load(fh)
+    except FileNotFoundError:
+        raise ValueError(f"config file {path} not found") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"config file {path} is not valid TOML: {exc}") from None
+    return scenario_from_config(data, os.path.dirname(os.path.abspath(path)))
+
+
+def is_generic_config(path: str) -> bool:
+    """Whether a TOML file is a generic config (has a ``[plant]`` table) or a crane scenario."""
+    try:
+        with open(path, "rb") as fh:
+            return "plant" in tomllib.load(fh)
+    except (OSError, tomllib.TOMLDecodeError):
+        return False
