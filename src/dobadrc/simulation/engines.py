@@ -22,7 +22,7 @@ ENGINES = ("fast", "reference")
 STATUS_TEXT = {
     I.STATUS_OK: "completed",
     I.STATUS_NONFINITE: "non-finite state (NaN or inf)",
-    I.STATUS_DIVERGED: "state left the sane range (plant bounds)",
+    I.STATUS_DIVERGED: "state left the sane range (|x_i| > the plant's bounds)",
     I.STATUS_STEPSIZE: "step size underflow (blow-up)",
     I.STATUS_MAXSTEPS: "too many integration steps",
 }

@@ -4,7 +4,9 @@ input limits and the observers' input, stability criterion."""
 import numpy as np
 import pytest
 
-from dobadrc.simulation import Scenario, simulate
+from dobadrc.experiments.crane import CraneScenario as Scenario
+from dobadrc.experiments.crane import crane_record
+from dobadrc.experiments.crane import simulate_crane as simulate
 
 SCHEMES = ("roeso_adrc", "dob_adrc")
 
@@ -25,8 +27,8 @@ def test_sampled_ise_converges_to_continuous(continuous, method, ts, scheme):
         assert r.stable
         d.append(
             max(
-                abs(r.ISE_y1 / continuous[scheme].ISE_y1 - 1),
-                abs(r.ISE_y2 / continuous[scheme].ISE_y2 - 1),
+                abs(r.ISE("y1") / continuous[scheme].ISE("y1") - 1),
+                abs(r.ISE("y2") / continuous[scheme].ISE("y2") - 1),
             )
         )
     # first-order convergence (measured ratios ~2 per halving)
@@ -43,8 +45,8 @@ def test_fast_sampled_kernel_equals_discrete_controller_reference(kw, method):
     fast = simulate(sc, "dob_adrc", record=False, rtol=1e-10, atol=1e-10)
     ref = simulate(sc, "dob_adrc", "reference", record=False, rtol=1e-10, atol=1e-10)
     assert fast.completed and ref.completed
-    assert fast.ISE_y1 == pytest.approx(ref.ISE_y1, rel=1e-5)
-    assert fast.ISE_y2 == pytest.approx(ref.ISE_y2, rel=1e-5)
+    assert fast.ISE("y1") == pytest.approx(ref.ISE("y1"), rel=1e-5)
+    assert fast.ISE("y2") == pytest.approx(ref.ISE("y2"), rel=1e-5)
     # per-sample held voltages and commands, relative to each signal's scale
     scale = np.max(np.abs(ref.holds), axis=0)
     assert np.all(np.abs(fast.holds - ref.holds) <= 1e-6 * scale)
@@ -59,13 +61,14 @@ def test_limits_are_respected_and_recorded():
     sc = Scenario(sample_time=1e-3, voltage_limit=(640.0, 8.0), rate_limit=(2000.0, 200.0))
     r = simulate(sc, "dob_adrc")
     s = r.signals()
-    assert np.max(np.abs(r.holds[:, 0])) <= 640.0 + 1e-9
-    assert np.max(np.abs(r.holds[:, 1])) <= 8.0 + 1e-9
-    assert np.max(np.abs(np.diff(r.holds[:, 0]))) <= 2000.0 * 1e-3 + 1e-9
-    assert np.max(np.abs(np.diff(r.holds[:, 1]))) <= 200.0 * 1e-3 + 1e-9
-    # the voltages seen by the plant are the held ones (plus nothing: voltage disturbance
-    # is added after the hold, so E in signals includes it)
-    summ = r.summary()
+    E1, E2 = r.holds[:, 1, 0], r.holds[:, 0, 0]  # held totals: channel y2 -> E1, y1 -> E2
+    assert np.max(np.abs(E1)) <= 640.0 + 1e-9
+    assert np.max(np.abs(E2)) <= 8.0 + 1e-9
+    assert np.max(np.abs(np.diff(E1))) <= 2000.0 * 1e-3 + 1e-9
+    assert np.max(np.abs(np.diff(E2))) <= 200.0 * 1e-3 + 1e-9
+    # the voltages seen by the plant are the held ones (force injection: nothing added)
+    np.testing.assert_allclose(s["E1"][:-1], E1[np.floor(s["t"][:-1] / 1e-3 + 1e-9).astype(int)])
+    summ = crane_record(r, sc)
     assert summ["sample_time"] == 1e-3 and summ["voltage_limit"] == [640.0, 8.0]
     assert summ["discretization"] == "tustin"
     assert np.all(np.isfinite(s["E1"]))
@@ -83,7 +86,7 @@ def test_observers_fed_applied_input_do_not_wind_up(scheme):
         scheme,
         record=False,
     )
-    assert good.stable and good.reached_target
+    assert good.stable and crane_record(good, Scenario())["reached_target"]
     assert not bad.completed and not bad.stable
 
 
@@ -97,14 +100,15 @@ def test_sampled_stability_criterion_matches_long_simulation():
         Scenario(sample_time=5e-4, discretization="zoh", T=40.0), "dob_adrc", record=False
     )
     assert bad.spectral_abscissa > 0 and not bad.completed
-    assert ok.spectral_abscissa < 0 and ok.completed and ok.reached_target
+    assert ok.spectral_abscissa < 0 and ok.completed
+    assert crane_record(ok, Scenario())["reached_target"]
 
 
 def test_delay_destabilises_at_5ms_but_not_at_half_ms():
     slow = simulate(Scenario(sample_time=5e-3, delay=True), "dob_adrc", record=False)
     fast = simulate(Scenario(sample_time=5e-4, delay=True), "dob_adrc", record=False)
     assert not slow.stable
-    assert fast.stable and fast.reached_target
+    assert fast.stable and crane_record(fast, Scenario())["reached_target"]
 
 
 def test_sampled_scenario_validation():

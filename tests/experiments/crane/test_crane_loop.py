@@ -1,11 +1,14 @@
-"""Closed loop on the crane: linear-regime identity with the design core, the default
-scenario's outcome, eps_on invariance, instability reporting, convergence."""
+"""The crane experiment on the generic engine: linear-regime identity with the design core,
+the default scenario's outcome, eps_on invariance, instability reporting, convergence."""
 
 import numpy as np
 import pytest
 
-from dobadrc.simulation import Scenario, SolverSettings, simulate
-from dobadrc.simulation.scenario import load_scenario, scenario_from_dict
+from dobadrc.experiments.crane import CraneScenario as Scenario
+from dobadrc.experiments.crane import crane_record
+from dobadrc.experiments.crane import simulate_crane as simulate
+from dobadrc.simulation import SolverSettings
+from dobadrc.experiments.crane.scenario import load_scenario, scenario_from_dict
 
 SCHEMES = ("roeso_adrc", "dob_adrc")
 
@@ -41,7 +44,7 @@ def test_linear_regime_y1_matches_design_sensitivity(scheme, w):
     # |e1| / |xi| = |e/xi(j w)| of eq 8 / eq 15 (measured agreement: 1e-10).
     r, s = _linear_regime(scheme, w, (1.0, 0.0))
     assert np.max(np.abs(s["th1"])) < 1e-4  # small motions: the linear regime
-    amp = _steady_amplitude(s["t"], s["e1"], w, 25.0)
+    amp = _steady_amplitude(s["t"], s["y1.e"], w, 25.0)
     pred = abs(r.setup.controllers[0].e_xi()(1j * w)) * 1.0  # beta11 = 1 without motors
     assert amp == pytest.approx(pred, rel=1e-2)
 
@@ -54,8 +57,8 @@ def test_linear_regime_y2_low_frequency(scheme):
     # 9 % at 2 rad/s).
     w = 0.5
     r, s = _linear_regime(scheme, w, (0.0, 1.0))
-    amp = _steady_amplitude(s["t"], s["e2"], w, 25.0)
-    pred = abs(r.setup.controllers[1].e_xi()(1j * w)) * r.setup.betas[1]
+    amp = _steady_amplitude(s["t"], s["y2.e"], w, 25.0)
+    pred = abs(r.setup.controllers[1].e_xi()(1j * w)) * r.scenario.channels[1].effective_beta
     assert amp == pytest.approx(pred, rel=1e-2)
 
 
@@ -68,10 +71,11 @@ def test_default_scenario_outcome(nominal):
     for s in SCHEMES:
         r = nominal[s]
         assert r.completed and r.stable
-        assert r.reached_target and r.end_effector_error < 0.01
+        rec = crane_record(r, Scenario())
+        assert rec["reached_target"] and rec["end_effector_error_m"] < 0.01
     # the paper's claim (section III-A): DOB+ADRC has the lower ISE on both outputs
-    assert nominal["dob_adrc"].ISE_y1 < nominal["roeso_adrc"].ISE_y1
-    assert nominal["dob_adrc"].ISE_y2 < nominal["roeso_adrc"].ISE_y2
+    assert nominal["dob_adrc"].ISE("y1") < nominal["roeso_adrc"].ISE("y1")
+    assert nominal["dob_adrc"].ISE("y2") < nominal["roeso_adrc"].ISE("y2")
 
 
 def test_ise_state_equals_quadrature_of_samples(nominal):
@@ -81,28 +85,37 @@ def test_ise_state_equals_quadrature_of_samples(nominal):
     sc = Scenario(solver=SolverSettings(output_dt=0.001))
     r = simulate(sc, "dob_adrc")
     s = r.signals()
-    assert simpson(s["e1"] ** 2, x=s["t"]) == pytest.approx(r.ISE_y1, rel=1e-5)
-    assert simpson(s["e2"] ** 2, x=s["t"]) == pytest.approx(r.ISE_y2, rel=1e-5)
+    assert simpson(s["y1.e"] ** 2, x=s["t"]) == pytest.approx(r.ISE("y1"), rel=1e-5)
+    assert simpson(s["y2.e"] ** 2, x=s["t"]) == pytest.approx(r.ISE("y2"), rel=1e-5)
 
 
 def test_ise_converged_when_tightening_tolerances(nominal):
     for s in SCHEMES:
         tight = simulate(Scenario(), s, record=False, rtol=1e-12, atol=1e-12)
-        for key in ("ISE_y1", "ISE_y2"):
-            assert getattr(nominal[s], key) == pytest.approx(getattr(tight, key), rel=1e-4)
+        for key in ("y1", "y2"):
+            assert nominal[s].ISE(key) == pytest.approx(tight.ISE(key), rel=1e-4)
 
 
 def test_signals_are_consistent(nominal):
+    from dobadrc.plants import end_effector
+
     r = nominal["roeso_adrc"]
     s = r.signals()
-    np.testing.assert_allclose(s["e1"], s["y1"] - s["y1_ref"], atol=1e-12)
-    # y1 loop: estimate z tracks the true lumped disturbance xi1 = e1'' - beta11* u1
+    np.testing.assert_allclose(s["y1.e"], s["y1.y"] - s["y1.r"], atol=1e-12)
+    # y1 loop: estimate z tracks the true lumped disturbance xi1 = e1'' - beta11* u1, with
+    # e1'' = r1 . q'' from the plant's own f (exact) and the reference's second derivative
+    pl, p = r.scenario.plant, r.setup.run.p
+    ch = r.scenario.channels[0]
+    u = np.column_stack([s[name] for name in pl.inputs])
+    qdd = np.array([pl.f(t, x, uk)[3:6] for t, x, uk in zip(s["t"], r.states, u, strict=True)])
+    e1dd = qdd @ p[-6:-3] - ch.reference(s["t"], 2)[2]
+    xi1 = e1dd - ch.effective_beta * s["y1.u"]
     m = s["t"] > 2.0
-    err = s["y1_z"][m] - s["xi1_true"][m]
-    assert np.sqrt(np.mean(err**2)) < 0.5 * np.sqrt(np.mean(s["xi1_true"][m] ** 2))
-    X, Y = s["X"][-1], s["Y"][-1]
+    err = s["y1.z"][m] - xi1[m]
+    assert np.sqrt(np.mean(err**2)) < 0.5 * np.sqrt(np.mean(xi1[m] ** 2))
+    X, Y = end_effector(p, r.final_state[:3])
     assert np.hypot(X - 2.5, Y - 2.5) < 0.01
-    assert "y1_z_do" in nominal["dob_adrc"].signals()
+    assert "y1.z_do" in nominal["dob_adrc"].signals()
     fig = r.plot()
     assert len(fig.axes) == 6
 
@@ -111,13 +124,14 @@ def test_eps_on_changes_dob_only():
     res = {}
     for eps_on in ("observer", "controller"):
         sc = Scenario(eps_on=eps_on)
-        res[eps_on] = {s: simulate(sc, s, record=False) for s in SCHEMES}
-    for key in ("ISE_y1", "ISE_y2"):
-        a = getattr(res["observer"]["roeso_adrc"], key)
-        b = getattr(res["controller"]["roeso_adrc"], key)
+        # tight tolerances: the identity is exact, the integrator's error is not
+        res[eps_on] = {s: simulate(sc, s, record=False, rtol=1e-10, atol=1e-10) for s in SCHEMES}
+    for key in ("y1", "y2"):
+        a = res["observer"]["roeso_adrc"].ISE(key)
+        b = res["controller"]["roeso_adrc"].ISE(key)
         assert a == pytest.approx(b, rel=1e-6)  # depends on p_o p_c only (SPEC section 1)
-        a = getattr(res["observer"]["dob_adrc"], key)
-        b = getattr(res["controller"]["dob_adrc"], key)
+        a = res["observer"]["dob_adrc"].ISE(key)
+        b = res["controller"]["dob_adrc"].ISE(key)
         assert abs(a - b) / b > 1e-3
 
 
@@ -135,25 +149,28 @@ def test_destabilising_case_reported_not_raised(scenario, scheme):
         assert not r.stable
     if not r.stable:
         assert r.status != "completed" or r.spectral_abscissa >= 0
-        assert not r.reached_target
-        s = r.summary()
+        s = crane_record(r, scenario)
+        assert not s["reached_target"]
         assert s["stable"] is False and isinstance(s["status"], str)
 
 
-def test_force_injection_and_no_disturbance_run():
-    for mode in ("force", "none"):
-        r = simulate(Scenario(disturbance=mode), "dob_adrc", record=False)
-        assert r.stable and r.reached_target
+def test_voltage_injection_and_no_disturbance_run():
+    for mode in ("voltage", "none"):
+        sc = Scenario(disturbance=mode)
+        r = simulate(sc, "dob_adrc", record=False)
+        assert r.stable and crane_record(r, sc)["reached_target"]
     # without disturbance the DOB+ADRC tracking is much better than with it
     quiet = simulate(Scenario(disturbance="none"), "dob_adrc", record=False)
     noisy = simulate(Scenario(), "dob_adrc", record=False)
-    assert quiet.ISE_y1 < noisy.ISE_y1
+    assert quiet.ISE("y1") < noisy.ISE("y1")
 
 
 def test_user_function_disturbance_matches_builtin():
     def spec(t):
         w = np.exp(-(np.sin(0.2 * t) ** 2)) * np.sin(4 * t) * np.cos(t)
         return np.array([10 * w + 5 * (t >= 5), w + 0.5 * (t >= 5)])
+
+    # the default injection is force (SPEC, revised); the function enters the same inputs
 
     a = simulate(
         Scenario(waveform="function", disturbance_function=spec, table_dt=2e-4),
@@ -162,7 +179,7 @@ def test_user_function_disturbance_matches_builtin():
     )
     b = simulate(Scenario(), "dob_adrc", record=False)
     # tabulation smooths the step at t = 5 s over one table interval only
-    assert a.ISE_y1 == pytest.approx(b.ISE_y1, rel=1e-4)
+    assert a.ISE("y1") == pytest.approx(b.ISE("y1"), rel=1e-4)
     with pytest.raises(ValueError, match="disturbance_function"):
         simulate(Scenario(waveform="function", disturbance_function=lambda t: t), "dob_adrc")
 
@@ -170,13 +187,13 @@ def test_user_function_disturbance_matches_builtin():
 def test_motor_inductance_model_close_to_reduced():
     a = simulate(Scenario(motor_inductance=True), "dob_adrc", record=False)
     b = simulate(Scenario(), "dob_adrc", record=False)
-    assert a.stable and a.ISE_y1 == pytest.approx(b.ISE_y1, rel=0.05)
+    assert a.stable and a.ISE("y1") == pytest.approx(b.ISE("y1"), rel=0.05)
 
 
 def test_scenario_toml_roundtrip_and_errors(tmp_path):
     f = tmp_path / "s.toml"
     f.write_text(
-        'eps_on = "controller"\ndisturbance = "force"\ntarget = [2.0, 3.0]\n'
+        'eps_on = "controller"\ndisturbance = "voltage"\ntarget = [2.0, 3.0]\n'
         "[y2]\nwn = 10.0\n[crane]\nm2 = 55.0\n[solver]\nrtol = 1e-8\n"
     )
     sc = load_scenario(str(f))
@@ -210,3 +227,12 @@ def test_bad_engine_and_scheme():
         simulate(Scenario(), "dob_adrc", engine="gpu")
     with pytest.raises(ValueError, match="scheme"):
         simulate(Scenario(), "pid")
+
+
+def test_default_injection_is_force():
+    # SPEC (revised): xi_ex1 enters the cart force F_ext, xi_ex2 the joint torque tau_ext
+    gen = Scenario().to_scenario("dob_adrc")
+    names = [gen.plant.inputs[d.input] for d in gen.disturbances]
+    assert Scenario().disturbance == "force" and names == ["F_ext", "tau_ext"]
+    volt = Scenario(disturbance="voltage").to_scenario("dob_adrc")
+    assert [volt.plant.inputs[d.input] for d in volt.disturbances] == ["E2", "E1"]
