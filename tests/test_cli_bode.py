@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from dobadrc.analysis import disturbance_sensitivities
-from dobadrc.cli import BODE_COLUMNS, main
+from dobadrc.cli import main
+from dobadrc.cli.analysis import BODE_COLUMNS
 from dobadrc.design import tuning_from_bandwidth
 
 

@@ -4,8 +4,8 @@ import json
 import sys
 
 import numpy as np
-
 from dobadrc.experiments.sampled_study import instability_onset
+
 from dobadrc.simulation import Scenario, grid_points, run_sweep, simulate
 from dobadrc.simulation.sweep import monte_carlo_points
 

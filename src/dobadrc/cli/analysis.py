@@ -10,6 +10,7 @@ __all__ = ["add_bode", "add_discrete"]
 
 
 def add_bode(sub):
+    """Register the ``bode`` command on the sub-parsers ``sub``."""
     p = sub.add_parser("bode", help="Bode magnitudes of the sensitivity functions (Fig. 2)")
     p.add_argument("--order", type=int, required=True, help="plant order n >= 1")
     p.add_argument("--wn", type=float, required=True, help="natural frequency [rad/s], > 0")
@@ -35,6 +36,7 @@ def add_bode(sub):
 
 
 def add_discrete(sub):
+    """Register the ``discrete`` command on the sub-parsers ``sub``."""
     p = sub.add_parser("discrete", help="sampled-data analysis on the nominal chain")
     p.add_argument("--order", type=int, required=True, help="plant order n >= 1")
     p.add_argument("--wn", type=float, required=True)

@@ -41,6 +41,7 @@ def pair(text: str) -> list[float]:
 
 
 def csv_text(columns, rows) -> str:
+    """CSV text from column names and rows of numbers/strings."""
     lines = [",".join(columns)]
     for row in rows:
         lines.append(",".join(fmt(v) for v in row))
@@ -71,6 +72,7 @@ def write_text(path: str, text: str) -> None:
 
 
 def save_figure(fig, path: str) -> None:
+    """Save a matplotlib figure as PNG (one-line error if the path is not writable)."""
     import matplotlib.pyplot as plt
 
     try:

@@ -8,6 +8,7 @@ __all__ = ["add_crane", "crane_info"]
 
 
 def add_crane(sub):
+    """Register the ``crane`` command on the sub-parsers ``sub``."""
     p = sub.add_parser("crane", help="the flexible moving crane: model facts and drawing")
     csub = p.add_subparsers(dest="crane_command", parser_class=Parser, required=True)
     info = csub.add_parser("info", help="linearisation, flat outputs, gains, final pose")

@@ -10,6 +10,7 @@ __all__ = ["add_reproduce", "add_sampling_options", "scenario_from_args"]
 
 
 def scenario_from_args(args):
+    """The crane scenario from ``--config`` and the command-line overrides."""
     from ..experiments.crane import CraneScenario, load_scenario
 
     sc = load_scenario(args.config) if args.config else CraneScenario()
@@ -33,6 +34,7 @@ def scenario_from_args(args):
 
 
 def add_sampling_options(p):
+    """Add the sampled-data controller options (shared by reproduce and sweep)."""
     g = p.add_argument_group("sampled-data controllers")
     g.add_argument(
         "--sample-time",
@@ -66,6 +68,7 @@ def add_sampling_options(p):
 
 
 def add_reproduce(sub):
+    """Register the ``reproduce`` command on the sub-parsers ``sub``."""
     p = sub.add_parser("reproduce", help="the paper's experiment: Fig. 2, 4, 5, ISE table")
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--config", help="scenario TOML file (defaults: SPEC section 2)")

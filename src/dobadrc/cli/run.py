@@ -15,6 +15,7 @@ __all__ = ["add_run"]
 
 
 def add_run(sub):
+    """Register the ``run`` command on the sub-parsers ``sub``."""
     p = sub.add_parser("run", help="simulate a configured plant and loop (TOML)")
     p.add_argument("config", help="configuration file (see dobadrc.simulation.config)")
     p.add_argument("--out", required=True, help="output folder")

@@ -18,6 +18,7 @@ __all__ = ["add_sweep"]
 
 
 def add_sweep(sub):
+    """Register the ``sweep`` command on the sub-parsers ``sub``."""
     p = sub.add_parser("sweep", help="grids and Monte Carlo over beta scale and plant parameters")
     p.add_argument("--scheme", default="roeso_adrc,dob_adrc", help="comma-separated schemes")
     p.add_argument("--beta-scales", default="0.5:1.5:21", help="START:STOP:NUM or a number")

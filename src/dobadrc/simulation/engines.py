@@ -12,7 +12,7 @@ import numpy as np
 
 from . import integrator as I
 from .arrays import build, stack
-from .loop_rhs import loop_jacobian, loop_rhs, make_work
+from .loop_rhs import loop_jacobian, loop_jacobian_py, loop_rhs, loop_rhs_py, make_work
 from .result import SimulationResult
 from .stability import spectral_abscissa
 
@@ -104,7 +104,7 @@ def _rhs_callable(setup):
     if ks is not None:
         fn, (f, h) = loop_rhs, ks
     else:
-        fn, f, h = loop_rhs.py_func, sc.plant.f_into, sc.plant.h_into
+        fn, f, h = loop_rhs_py, sc.plant.f_into, sc.plant.h_into
     counter = [0]
 
     def rhs(t, s):
@@ -126,7 +126,7 @@ def _plant_rhs(setup, sh, t, s, held):
         loop_rhs(t, s, ds, ks[0], ks[1], sh, setup.run, w)
     else:
         pl = setup.scenario.plant
-        loop_rhs.py_func(t, s, ds, pl.f_into, pl.h_into, sh, setup.run, w)
+        loop_rhs_py(t, s, ds, pl.f_into, pl.h_into, sh, setup.run, w)
     return ds
 
 
@@ -137,7 +137,7 @@ def jacobian_callable(setup):
         f, h = ks
         return lambda t, s, idx, sh, run, w: loop_jacobian(t, s, idx, f, h, sh, run, w)
     pl = setup.scenario.plant
-    return lambda t, s, idx, sh, run, w: loop_jacobian.py_func(
+    return lambda t, s, idx, sh, run, w: loop_jacobian_py(
         t, s, idx, pl.f_into, pl.h_into, sh, run, w
     )
 

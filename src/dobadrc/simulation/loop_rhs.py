@@ -4,7 +4,7 @@ The plant enters as two typed function arguments ``f``, ``h`` (C callbacks
 ``void(t, x*, u*, p*, out*)``, see :mod:`dobadrc.plants.base`); everything else as the named
 tuples of :mod:`dobadrc.simulation.arrays`.  For a plant whose functions do not compile, the
 reference engine runs the very same source in Python (``loop_rhs.py_func``) with the plant's
-in-place Python functions.
+in-place Python functions (``loop_rhs_py``: the same source, made by the same factory).
 
 One evaluation at ``(t, s)``::
 
@@ -27,7 +27,16 @@ from ..disturbances import disturbance_value
 from ..plants.base import as_pointer
 from ..references import reference_value
 
-__all__ = ["Work", "loop_jacobian", "loop_rhs", "make_work", "reference_at", "signals_at"]
+__all__ = [
+    "Work",
+    "loop_jacobian",
+    "loop_jacobian_py",
+    "loop_rhs",
+    "loop_rhs_py",
+    "make_work",
+    "reference_at",
+    "signals_at",
+]
 
 _jit = numba.njit(cache=True, error_model="numpy")
 _inline = numba.njit(cache=True, error_model="numpy", inline="always")
@@ -105,44 +114,56 @@ def signals_entry(t, s, f, h, sh, run, w):
     signals_at(t, s, f, h, sh, run, w)
 
 
-@_jit
-def loop_rhs(t, s, ds, f, h, sh, run, w):
-    """Closed-loop right-hand side: writes ``ds = d s / dt`` (see the module docstring)."""
-    signals_at(t, s, f, h, sh, run, w)
-    f(t, as_pointer(s), as_pointer(w.u), as_pointer(run.p), as_pointer(ds))
-    nch = sh.ch_out.size
-    for c in range(nch):
-        o = run.off[c]
-        n = run.off[c + 1] - o
-        if sh.sampled != 0:  # discrete controllers change at samples only
-            for i in range(n):
-                ds[o + i] = 0.0
-        else:
-            e, v = w.e[c], w.v[c]
-            for i in range(n):
-                acc = run.cBe[c, i] * e + run.cBu[c, i] * v
-                for j in range(n):
-                    acc += run.cA[c, i, j] * s[o + j]
-                ds[o + i] = acc
-        ds[run.off[nch] + c] = w.e[c] * w.e[c]
+def _make_loop_rhs(signals):
+    def loop_rhs(t, s, ds, f, h, sh, run, w):
+        """Closed-loop right-hand side: writes ``ds = d s / dt`` (see the module docstring)."""
+        signals(t, s, f, h, sh, run, w)
+        f(t, as_pointer(s), as_pointer(w.u), as_pointer(run.p), as_pointer(ds))
+        nch = sh.ch_out.size
+        for c in range(nch):
+            o = run.off[c]
+            n = run.off[c + 1] - o
+            if sh.sampled != 0:  # discrete controllers change at samples only
+                for i in range(n):
+                    ds[o + i] = 0.0
+            else:
+                e, v = w.e[c], w.v[c]
+                for i in range(n):
+                    acc = run.cBe[c, i] * e + run.cBu[c, i] * v
+                    for j in range(n):
+                        acc += run.cA[c, i, j] * s[o + j]
+                    ds[o + i] = acc
+            ds[run.off[nch] + c] = w.e[c] * w.e[c]
+
+    return loop_rhs
 
 
-@_jit
-def loop_jacobian(t, s, idx, f, h, sh, run, w):
-    """Central-difference Jacobian of :func:`loop_rhs` over the states ``idx``."""
-    m = idx.size
-    J = np.empty((m, m))
-    f1 = np.empty(s.size)
-    f2 = np.empty(s.size)
-    sp = s.copy()
-    for col in range(m):
-        i = idx[col]
-        d = 1e-6 * max(1.0, abs(s[i]))
-        sp[i] = s[i] + d
-        loop_rhs(t, sp, f1, f, h, sh, run, w)
-        sp[i] = s[i] - d
-        loop_rhs(t, sp, f2, f, h, sh, run, w)
-        sp[i] = s[i]
-        for row in range(m):
-            J[row, col] = (f1[idx[row]] - f2[idx[row]]) / (2.0 * d)
-    return J
+def _make_jacobian(rhs):
+    def loop_jacobian(t, s, idx, f, h, sh, run, w):
+        """Central-difference Jacobian of :func:`loop_rhs` over the states ``idx``."""
+        m = idx.size
+        J = np.empty((m, m))
+        f1 = np.empty(s.size)
+        f2 = np.empty(s.size)
+        sp = s.copy()
+        for col in range(m):
+            i = idx[col]
+            d = 1e-6 * max(1.0, abs(s[i]))
+            sp[i] = s[i] + d
+            rhs(t, sp, f1, f, h, sh, run, w)
+            sp[i] = s[i] - d
+            rhs(t, sp, f2, f, h, sh, run, w)
+            sp[i] = s[i]
+            for row in range(m):
+                J[row, col] = (f1[idx[row]] - f2[idx[row]]) / (2.0 * d)
+        return J
+
+    return loop_jacobian
+
+
+#: compiled forms (plant as C callbacks) ...
+loop_rhs = _jit(_make_loop_rhs(signals_at))
+loop_jacobian = _jit(_make_jacobian(loop_rhs))
+#: ... and the same source in Python, for plants that do not compile (reference engine)
+loop_rhs_py = _make_loop_rhs(signals_at.py_func)
+loop_jacobian_py = _make_jacobian(loop_rhs_py)

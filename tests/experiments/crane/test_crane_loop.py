@@ -7,8 +7,8 @@ import pytest
 from dobadrc.experiments.crane import CraneScenario as Scenario
 from dobadrc.experiments.crane import crane_record
 from dobadrc.experiments.crane import simulate_crane as simulate
-from dobadrc.simulation import SolverSettings
 from dobadrc.experiments.crane.scenario import load_scenario, scenario_from_dict
+from dobadrc.simulation import SolverSettings
 
 SCHEMES = ("roeso_adrc", "dob_adrc")
 

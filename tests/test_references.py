@@ -1,10 +1,10 @@
-"""Rest-to-rest Bezier references (SPEC section 2)."""
+"""References: rest-to-rest Bezier (SPEC section 2), constant, tabulated."""
 
 import numpy as np
 import pytest
 import sympy as sp
 
-from dobadrc.trajectory import RestToRest, bezier_psi_coefficients
+from dobadrc.references import RestToRest, bezier_psi_coefficients
 
 
 def test_psi4_is_the_spec_polynomial():
