@@ -1,0 +1,76 @@
+"""`dobadrc run`: bad configs give one line naming the field, exit 2, and write nothing."""
+
+import pytest
+
+from dobadrc.cli import main
+
+GOOD = """
+t_final = 2.0
+[plant]
+kind = "pendulum"
+[[channel]]
+output = 0
+input = 0
+order = 2
+beta = 4.0
+wn = 4.0
+zeta = 1.0
+eps = 0.25
+[channel.reference]
+kind = "constant"
+value = 0.2
+"""
+
+
+def test_builtin_plant_config_runs(tmp_path, capsys):
+    cfg = tmp_path / "c.toml"
+    cfg.write_text(GOOD)
+    assert main(["run", str(cfg), "--out", str(tmp_path / "o"), "--scheme", "roeso_adrc"]) == 0
+    assert "engine fast" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    "edit, field",
+    [
+        (("order = 2", "order = 2\ncolour = 1"), "channel[0].colour"),
+        (("wn = 4.0", 'wn = "fast"'), "channel[0].wn"),
+        (("eps = 0.25", "eps = 1.5"), "channel[0]"),
+        (("input = 0", "input = 7"), "input 7 out of range"),
+        (("output = 0", "output = 3"), "output 3 out of range"),
+        (('kind = "pendulum"', 'kind = "rocket"'), "plant.kind"),
+        (('kind = "pendulum"', 'kind = "pendulum"\n[plant.params]\nmass = 1.0'), "plant.params"),
+        (('kind = "constant"', 'kind = "ramp"'), "channel[0].reference.kind"),
+        (("t_final = 2.0", "t_final = -1.0"), "t_final"),
+        (("t_final = 2.0", "t_final = 2.0\nsolver = 3"), "solver"),
+        (('kind = "pendulum"', 'kind = "python"\nfile = "nope.py"\nrhs = "f"\noutput = "h"'),
+         "plant.file"),
+        (("order = 2", "order = 2\nsample_time = 0.01\nlimit = -1.0"), "channel[0].limit"),
+    ],
+)  # fmt: skip
+def test_bad_config_one_line_exit_2_nothing_written(tmp_path, capsys, edit, field):
+    cfg = tmp_path / "c.toml"
+    cfg.write_text(GOOD.replace(*edit, 1))
+    out = tmp_path / "o"
+    assert main(["run", str(cfg), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert field in err
+    assert not out.exists()
+
+
+def test_user_function_with_wrong_shape(tmp_path, capsys):
+    (tmp_path / "p.py").write_text(
+        "import numpy as np\n"
+        "def f(t, x, u, p):\n    return np.zeros(3)\n"
+        "def h(t, x, u, p):\n    return np.array([x[0]])\n"
+    )
+    cfg = tmp_path / "c.toml"
+    cfg.write_text(
+        GOOD.replace(
+            'kind = "pendulum"',
+            'kind = "python"\nfile = "p.py"\nrhs = "f"\noutput = "h"\nx0 = [0.0, 0.0]',
+        )  # fmt: skip
+    )
+    assert main(["run", str(cfg), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "plant.rhs" in err and "shape" in err and not (tmp_path / "o").exists()
