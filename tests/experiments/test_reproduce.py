@@ -3,6 +3,7 @@
 import csv
 import json
 import os
+import pathlib
 
 import pytest
 
@@ -102,3 +103,34 @@ def test_errors_one_line_exit_2(argv, tmp_path, capsys):
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
     assert not (tmp_path / "o" / "summary.json").exists()
+
+
+def test_fig5_shapes_with_force_injection_default(outdir):
+    # issue 18: with the SPEC default (force injection) the sweep has ISE_y1 minimal at an
+    # interior beta for both schemes and ISE_y2 increasing with beta (computed here from the
+    # sweep rows, independently of the report's own comparison)
+    s = json.loads((outdir / "summary.json").read_text())
+    assert s["injection"] == "force" and s["scenario"]["disturbance"] == "force"
+    for scheme in ("roeso_adrc", "dob_adrc"):
+        r = sorted((x for x in s["sweep"] if x["scheme"] == scheme), key=lambda x: x["beta_scale"])
+        i1 = [x["ISE_y1"] for x in r]
+        i2 = [x["ISE_y2"] for x in r]
+        k = i1.index(min(i1))
+        assert 0 < k < len(i1) - 1
+        assert all(b > a for a, b in zip(i2, i2[1:], strict=False))
+        assert s["fig5_comparison"][scheme]["ISE_y1_min_is_interior"] is True
+    assert s["fig5_comparison"]["dob_adrc"]["ISE_y1_order_of_magnitude"] == -3
+    assert "Fig. 5, side by side with the paper" in (outdir / "report.md").read_text()
+
+
+def test_voltage_variant_gives_the_first_release_numbers(tmp_path):
+    # source: tests/data/crane_pins_pre_redesign.json (the pre-redesign engine)
+    pins = json.loads(
+        (pathlib.Path(__file__).parents[1] / "data" / "crane_pins_pre_redesign.json").read_text()
+    )["runs"]
+    out = tmp_path / "v"
+    assert main(["reproduce", "--out", str(out), "--disturbance", "voltage", "--no-sweep"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    for scheme in ("roeso_adrc", "dob_adrc"):
+        for k in ("ISE_y1", "ISE_y2"):
+            assert s["nominal"][scheme][k] == pytest.approx(pins[f"voltage/{scheme}"][k], rel=1e-9)

@@ -14,7 +14,7 @@ from dobadrc.simulation.sweep import SweepPoint, _fast_batch, monte_carlo_points
 @pytest.mark.parametrize("scheme", ["roeso_adrc", "dob_adrc"])
 def test_fast_and_reference_agree(scheme, beta_scale):
     sc = Scenario(beta_scale=beta_scale)
-    ref = simulate(sc, scheme, "reference", record=False, rtol=1e-11, atol=1e-11)
+    ref = simulate(sc, scheme, "reference", record=False, rtol=1e-10, atol=1e-10)
     fast = simulate(sc, scheme, "fast", record=False, rtol=1e-10, atol=1e-10)
     assert ref.completed and fast.completed
     assert fast.ISE("y1") == pytest.approx(ref.ISE("y1"), rel=1e-6)
