@@ -125,29 +125,34 @@ def other_plants(quick):
         if quick and name == "two_mass":
             print(f"{name}: fast {tf * 1e3:.2f} ms, reference {tr:.2f} s ({tr / tf:.0f}x slower)")
             continue
-        # python-control: the same loop as an interconnection, inputs sampled every 1 ms
+        # python-control: the same loop as an interconnection (exact time-varying sources)
         K = ch.design().system().to_control()
         K = control.ss(
             K.A, K.B, K.C[:1], K.D[:1], inputs=["e", "u_applied"], outputs=["u"], name="K"
         )
         P = pl.to_nlsys(name="P")
         y = pl.outputs[0]
-        ff = control.summing_junction(["a", "b"], "s", name="ff")
+        gain = ch.feedforward_gain()
+
+        def sources(t, x, u, params, ref=ref, n=n, gain=gain):
+            r = ref(np.array(t), n)
+            return [float(r[0]), gain * float(r[n]), 0.05 * np.sin(3.0 * t)]
+
+        S = control.nlsys(None, sources, inputs=0, outputs=["r", "w0", "w1"], name="S")
         sysc = control.interconnect(
-            [K, P, ff],
+            [S, K, P],
             connections=[
-                ["K.e", f"P.{y}", "-ff.a"],
+                ["K.e", f"P.{y}", "-S.r"],
                 ["K.u_applied", "K.u"],
-                [f"P.{pl.inputs[0]}", "K.u", "ff.b"],
+                [f"P.{pl.inputs[0]}", "K.u", "S.w0"],
+                [f"P.{pl.inputs[1]}", "S.w1"],
             ],
-            inplist=["ff.a", "ff.b", f"P.{pl.inputs[1]}"],
+            inplist=[],
             outlist=[f"P.{y}"],
         )
-        T = np.arange(0, 4.0, 1e-3)
-        r = ref(T, n)
-        U = np.vstack([r[0], ch.feedforward_gain() * r[n], 0.05 * np.sin(3.0 * T)])
+        T = np.arange(0, 4.0, 1e-2)
         t0 = time.perf_counter()
-        control.input_output_response(sysc, T, U, solve_ivp_kwargs=dict(rtol=1e-8, atol=1e-8))
+        control.input_output_response(sysc, T, 0, solve_ivp_kwargs=dict(rtol=1e-8, atol=1e-8))
         tp = time.perf_counter() - t0
         print(
             f"{name}: fast {tf * 1e3:.2f} ms, reference {tr:.2f} s ({tr / tf:.0f}x slower), "

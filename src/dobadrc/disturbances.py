@@ -148,14 +148,15 @@ class Tabulated:
         return ()
 
 
-def disturbance_value(t, kind, par, table, off, n):
-    """Value at ``t`` of one disturbance stored as engine rows (plain arithmetic)."""
+def disturbance_value(t, k, kind, par, table, off, n):
+    """Value at ``t`` of disturbance ``k`` of the engine's 2-D rows ``par`` (plain
+    arithmetic)."""
     if kind == DIST_STEP:
-        return par[0] if t >= par[1] else 0.0
+        return par[k, 0] if t >= par[k, 1] else 0.0
     if kind == DIST_SINE:
-        return par[0] * math.sin(par[1] * t + par[2]) if t >= par[3] else 0.0
+        return par[k, 0] * math.sin(par[k, 1] * t + par[k, 2]) if t >= par[k, 3] else 0.0
     if kind == DIST_TABLE:
-        return catmull_rom(table, off, n, t / par[0])
+        return catmull_rom(table, off, n, t / par[k, 0])
     w = math.exp(-(math.sin(0.2 * t) ** 2)) * math.sin(4.0 * t) * math.cos(t)
-    step = 1.0 if t >= par[2] else 0.0
-    return par[0] * w + par[1] * step
+    step = 1.0 if t >= par[k, 2] else 0.0
+    return par[k, 0] * w + par[k, 1] * step

@@ -69,7 +69,7 @@ _P = np.array(
 STATUS_OK, STATUS_NONFINITE, STATUS_DIVERGED, STATUS_STEPSIZE, STATUS_MAXSTEPS = 0, 1, 2, 3, 4
 
 
-@_jit
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def diverged(s, bounds):
     """``STATUS_NONFINITE`` if any state is NaN/inf, ``STATUS_DIVERGED`` if a plant state is
     past its bound, else ``STATUS_OK``: the one divergence test of every engine."""

@@ -35,7 +35,6 @@ __all__ = [
     "loop_rhs_py",
     "make_work",
     "reference_at",
-    "signals_at",
 ]
 
 _jit = numba.njit(cache=True, error_model="numpy")
@@ -63,16 +62,17 @@ def make_work(sh, ns):
     )
 
 
-@_inline
+@_jit
 def reference_at(t, sh, c):
     """``(r, r^(n))`` of channel ``c`` at ``t``."""
     return _ref(
         t,
+        c,
         sh.ref_kind[c],
-        sh.ref_par[c],
-        sh.ref_c0[c],
+        sh.ref_par,
+        sh.ref_c0,
         sh.ref_n0[c],
-        sh.ref_cn[c],
+        sh.ref_cn,
         sh.ref_nn[c],
         sh.ch_order[c],
         sh.tables,
@@ -81,45 +81,40 @@ def reference_at(t, sh, c):
     )
 
 
-@_inline
-def signals_at(t, s, f, h, sh, run, w):
-    """Fill ``w.u``, ``w.y``, ``w.e``, ``w.v`` at ``(t, s)`` (the input side of the loop)."""
-    nch = sh.ch_out.size
-    for i in range(sh.nu):
-        w.u[i] = 0.0
-    h(t, as_pointer(s), as_pointer(w.u), as_pointer(run.p), as_pointer(w.y))
-    for c in range(nch):
-        r, rn = reference_at(t, sh, c)
-        e = w.y[sh.ch_out[c]] - r
-        w.e[c] = e
-        if sh.sampled != 0:  # zero-order hold: the total input is fixed over the sample
-            w.u[sh.ch_in[c]] += w.held[c]
-            w.v[c] = w.held[c] - run.ff[c] * rn
-        else:
-            o = run.off[c]
-            v = run.cD[c] * e
-            for i in range(run.off[c + 1] - o):
-                v += run.cC[c, i] * s[o + i]
-            w.v[c] = v
-            w.u[sh.ch_in[c]] += run.ff[c] * rn + v
-    for k in range(sh.d_kind.size):
-        w.u[sh.d_in[k]] += _dist(
-            t, sh.d_kind[k], sh.d_par[k], sh.tables, sh.d_tab[k, 0], sh.d_tab[k, 1]
-        )
-
-
-@_jit
-def signals_entry(t, s, f, h, sh, run, w):
-    """:func:`signals_at` callable from Python (the result object's signals)."""
-    signals_at(t, s, f, h, sh, run, w)
-
-
-def _make_loop_rhs(signals):
+def _make_loop_rhs():
     def loop_rhs(t, s, ds, f, h, sh, run, w):
-        """Closed-loop right-hand side: writes ``ds = d s / dt`` (see the module docstring)."""
-        signals(t, s, f, h, sh, run, w)
-        f(t, as_pointer(s), as_pointer(w.u), as_pointer(run.p), as_pointer(ds))
+        """Closed-loop right-hand side: writes ``ds = d s / dt`` and, as it goes, the loop's
+        signals into ``w`` (inputs ``u``, outputs ``y``, errors ``e``, commands ``v``).
+
+        One body on purpose: numba copies (and reference-counts) every array of a named
+        tuple handed to an inlined helper, which measured 3.5x slower on the crane.
+        """
         nch = sh.ch_out.size
+        for i in range(sh.nu):
+            w.u[i] = 0.0
+        h(t, as_pointer(s), as_pointer(w.u), as_pointer(run.p), as_pointer(w.y))
+        for c in range(nch):
+            r, rn = _ref(
+                t, c, sh.ref_kind[c], sh.ref_par, sh.ref_c0, sh.ref_n0[c], sh.ref_cn,
+                sh.ref_nn[c], sh.ch_order[c], sh.tables, sh.ref_tab[c, 0], sh.ref_tab[c, 1],
+            )  # fmt: skip
+            e = w.y[sh.ch_out[c]] - r
+            w.e[c] = e
+            if sh.sampled != 0:  # zero-order hold: the total input is fixed over the sample
+                w.u[sh.ch_in[c]] += w.held[c]
+                w.v[c] = w.held[c] - run.ff[c] * rn
+            else:
+                o = run.off[c]
+                v = run.cD[c] * e
+                for i in range(run.off[c + 1] - o):
+                    v += run.cC[c, i] * s[o + i]
+                w.v[c] = v
+                w.u[sh.ch_in[c]] += run.ff[c] * rn + v
+        for k in range(sh.d_kind.size):
+            w.u[sh.d_in[k]] += _dist(
+                t, k, sh.d_kind[k], sh.d_par, sh.tables, sh.d_tab[k, 0], sh.d_tab[k, 1]
+            )
+        f(t, as_pointer(s), as_pointer(w.u), as_pointer(run.p), as_pointer(ds))
         for c in range(nch):
             o = run.off[c]
             n = run.off[c + 1] - o
@@ -162,8 +157,8 @@ def _make_jacobian(rhs):
 
 
 #: compiled forms (plant as C callbacks) ...
-loop_rhs = _jit(_make_loop_rhs(signals_at))
+loop_rhs = _jit(_make_loop_rhs())
 loop_jacobian = _jit(_make_jacobian(loop_rhs))
 #: ... and the same source in Python, for plants that do not compile (reference engine)
-loop_rhs_py = _make_loop_rhs(signals_at.py_func)
+loop_rhs_py = _make_loop_rhs()
 loop_jacobian_py = _make_jacobian(loop_rhs_py)

@@ -120,13 +120,13 @@ class SimulationResult:
         """
         if self.states is None:
             raise ValueError("this run was not recorded (use record=True)")
-        from .loop_rhs import make_work, signals_at, signals_entry
+        from .loop_rhs import loop_rhs, loop_rhs_py, make_work
 
         st = self.setup
         sc = st.scenario
         pl = sc.plant
         ks = pl.kernels()
-        sig_fn = signals_at.py_func if ks is None else signals_entry
+        rhs = loop_rhs_py if ks is None else loop_rhs
         f, h = ks if ks is not None else (pl.f_into, pl.h_into)
         n = self.t.size
         nch = st.nch
@@ -144,7 +144,7 @@ class SimulationResult:
             if st.sampled:
                 j = min(int(np.floor(t / Ts + 1e-9)), self.holds.shape[0] - 1)
                 w.held[:] = self.holds[j, :, 0]
-            sig_fn(t, s, f, h, st.shared, st.run, w)
+            rhs(float(t), s, np.empty(s.size), f, h, st.shared, st.run, w)
             U[k], Y[k], E[k], V[k] = w.u, w.y, w.e, w.v
             R[k] = [sc_reference(st, t, c)[0] for c in range(nch)]
         out = {"t": self.t}
