@@ -149,14 +149,15 @@ class Tabulated:
 
 
 def disturbance_value(t, k, kind, par, table, off, n):
-    """Value at ``t`` of disturbance ``k`` of the engine's 2-D rows ``par`` (plain
-    arithmetic)."""
+    """Value at ``t`` of disturbance ``k``; its parameters are ``par[4 k : 4 k + 4]`` of the
+    engine's flat rows (plain arithmetic on flat arrays or pointers)."""
+    b = 4 * k
     if kind == DIST_STEP:
-        return par[k, 0] if t >= par[k, 1] else 0.0
+        return par[b] if t >= par[b + 1] else 0.0
     if kind == DIST_SINE:
-        return par[k, 0] * math.sin(par[k, 1] * t + par[k, 2]) if t >= par[k, 3] else 0.0
+        return par[b] * math.sin(par[b + 1] * t + par[b + 2]) if t >= par[b + 3] else 0.0
     if kind == DIST_TABLE:
-        return catmull_rom(table, off, n, t / par[k, 0])
+        return catmull_rom(table, off, n, t / par[b])
     w = math.exp(-(math.sin(0.2 * t) ** 2)) * math.sin(4.0 * t) * math.cos(t)
-    step = 1.0 if t >= par[k, 2] else 0.0
-    return par[k, 0] * w + par[k, 1] * step
+    step = 1.0 if t >= par[b + 2] else 0.0
+    return par[b] * w + par[b + 1] * step

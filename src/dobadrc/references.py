@@ -208,23 +208,24 @@ class FunctionReference:
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
-def horner(c, row, n, x):
-    """Polynomial value, the first ``n`` coefficients of ``c[row]`` (highest first)."""
+def horner(c, base, n, x):
+    """Polynomial value of the ``n`` coefficients ``c[base:base + n]`` (highest first)."""
     r = 0.0
     for k in range(n):
-        r = r * x + c[row, k]
+        r = r * x + c[base + k]
     return r
 
 
-def reference_value(t, row, kind, par, c0, n0, cn, nn, order, table, off, ntab):
-    """``(r(t), r^(order)(t))`` of reference ``row`` of the engine's 2-D rows (plain
-    arithmetic; rows are indexed, not sliced, so that compiled code makes no array views)."""
+def reference_value(t, row, kind, par, c0, n0, cn, nn, ncol, order, table, off, ntab):
+    """``(r(t), r^(order)(t))`` of reference ``row`` of the engine's rows, stored flat:
+    ``par[4 row : 4 row + 4]``, coefficients ``c0[ncol row : ...]`` (plain arithmetic on
+    flat arrays or pointers)."""
     if kind == REF_CONSTANT:
-        return par[row, 2], 0.0
+        return par[4 * row + 2], 0.0
     if kind == REF_TABLE:
-        x = t / par[row, 0]
+        x = t / par[4 * row]
         return catmull_rom(table, off, ntab, x), catmull_rom(table, off + ntab, ntab, x)
-    t0, tf = par[row, 0], par[row, 1]
+    t0, tf = par[4 * row], par[4 * row + 1]
     T = tf - t0
     tau = (t - t0) / T
     inside = 1.0
@@ -232,10 +233,10 @@ def reference_value(t, row, kind, par, c0, n0, cn, nn, order, table, off, ntab):
         tau, inside = 0.0, 0.0
     elif tau >= 1.0:
         tau, inside = 1.0, 0.0
-    psi = horner(c0, row, n0, tau)
+    psi = horner(c0, ncol * row, n0, tau)
     Tn = 1.0
     for _ in range(order):
         Tn *= T
-    psin = inside * horner(cn, row, nn, tau) / Tn
-    d = par[row, 3] - par[row, 2]
-    return par[row, 2] + d * psi, d * psin
+    psin = inside * horner(cn, ncol * row, nn, tau) / Tn
+    d = par[4 * row + 3] - par[4 * row + 2]
+    return par[4 * row + 2] + d * psi, d * psin

@@ -54,8 +54,9 @@ def kernel_signature():
 
 
 def as_pointer(a):
-    """In Python: ``a`` itself; in compiled code: the data pointer of the array ``a``."""
-    return a
+    """In Python: ``a`` as a flat view (indexing ``a[i]`` as compiled code indexes the
+    pointer); in compiled code: the data pointer of the (C-contiguous) array ``a``."""
+    return np.ravel(a)
 
 
 def _register_pointer_overload():
@@ -68,7 +69,7 @@ def _register_pointer_overload():
         def codegen(context, builder, signature, args):
             return context.make_array(signature.args[0])(context, builder, args[0]).data
 
-        return types.CPointer(types.float64)(a), codegen
+        return types.CPointer(a.dtype)(a), codegen
 
     @overload(as_pointer)
     def _ol(a):

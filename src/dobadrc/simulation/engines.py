@@ -12,7 +12,14 @@ import numpy as np
 
 from . import integrator as I
 from .arrays import build, stack
-from .loop_rhs import loop_jacobian, loop_jacobian_py, loop_rhs, loop_rhs_py, make_work
+from .loop_rhs import (
+    loop_jacobian,
+    loop_jacobian_py,
+    loop_rhs_arrays,
+    loop_rhs_py,
+    make_view_py,
+    make_work,
+)
 from .result import SimulationResult
 from .stability import spectral_abscissa
 
@@ -101,17 +108,25 @@ def _rhs_callable(setup):
     sc = setup.scenario
     ks = sc.plant.kernels()
     w = make_work(setup.shared, setup.run.ns)
-    if ks is not None:
-        fn, (f, h) = loop_rhs, ks
-    else:
-        fn, f, h = loop_rhs_py, sc.plant.f_into, sc.plant.h_into
     counter = [0]
+    if ks is not None:
+        f, h = ks
 
-    def rhs(t, s):
-        ds = np.empty(s.size)
-        fn(t, s, ds, f, h, setup.shared, setup.run, w)
-        counter[0] += 1
-        return ds
+        def rhs(t, s):
+            ds = np.empty(s.size)
+            loop_rhs_arrays(t, s, ds, f, h, setup.shared, setup.run, w)
+            counter[0] += 1
+            return ds
+
+    else:
+        pl = sc.plant
+        view = make_view_py(setup.shared, setup.run, w)
+
+        def rhs(t, s):
+            ds = np.empty(s.size)
+            loop_rhs_py(t, s, ds, pl.f_into, pl.h_into, view)
+            counter[0] += 1
+            return ds
 
     return rhs, counter, w
 
@@ -123,10 +138,10 @@ def _plant_rhs(setup, sh, t, s, held):
     w.held[:] = held
     ds = np.empty(s.size)
     if ks is not None:
-        loop_rhs(t, s, ds, ks[0], ks[1], sh, setup.run, w)
+        loop_rhs_arrays(t, s, ds, ks[0], ks[1], sh, setup.run, w)
     else:
         pl = setup.scenario.plant
-        loop_rhs_py(t, s, ds, pl.f_into, pl.h_into, sh, setup.run, w)
+        loop_rhs_py(t, s, ds, pl.f_into, pl.h_into, make_view_py(sh, setup.run, w))
     return ds
 
 
@@ -217,9 +232,13 @@ def _run_reference(setup, record, rtol, atol):
 
 def sc_reference(setup, t, c):
     """``(r, r^(n))`` of channel ``c`` at ``t`` (the engine's own evaluation)."""
-    from .loop_rhs import reference_at
+    from ..references import reference_value
 
-    return reference_at(float(t), setup.shared, c)
+    v = make_view_py(setup.shared, setup.run, make_work(setup.shared, setup.run.ns))
+    return reference_value(
+        float(t), c, v.ref_kind[c], v.ref_par, v.ref_c0, v.ref_n0[c], v.ref_cn, v.ref_nn[c],
+        v.ncol, v.ch_order[c], v.tables, v.ref_tab[2 * c], v.ref_tab[2 * c + 1],
+    )  # fmt: skip
 
 
 def simulate(scenario, engine="fast", record=True, rtol=None, atol=None) -> SimulationResult:

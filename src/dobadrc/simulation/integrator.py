@@ -23,7 +23,7 @@ import numpy as np
 from ..design.sample_step import sample_bounds, sample_step
 from ..plants.base import as_pointer
 from .arrays import Run
-from .loop_rhs import loop_rhs, make_work, reference_at
+from .loop_rhs import loop_rhs, make_view, make_work, reference_at
 
 __all__ = [
     "STATUS_DIVERGED",
@@ -69,17 +69,25 @@ _P = np.array(
 STATUS_OK, STATUS_NONFINITE, STATUS_DIVERGED, STATUS_STEPSIZE, STATUS_MAXSTEPS = 0, 1, 2, 3, 4
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
-def diverged(s, bounds):
-    """``STATUS_NONFINITE`` if any state is NaN/inf, ``STATUS_DIVERGED`` if a plant state is
-    past its bound, else ``STATUS_OK``: the one divergence test of every engine."""
-    for i in range(s.size):
+def _diverged(s, ns, bounds, nx):
+    for i in range(ns):
         if not math.isfinite(s[i]):
             return STATUS_NONFINITE
-    for i in range(bounds.size):
+    for i in range(nx):
         if abs(s[i]) > bounds[i]:
             return STATUS_DIVERGED
     return STATUS_OK
+
+
+_diverged_jit = numba.njit(cache=True, error_model="numpy", inline="always")(_diverged)
+
+
+@_jit
+def diverged(s, bounds):
+    """``STATUS_NONFINITE`` if any state is NaN/inf, ``STATUS_DIVERGED`` if a plant state is
+    past its bound, else ``STATUS_OK``: the one divergence test of every engine (the
+    integrator's steps use the same function on the pointer view)."""
+    return _diverged_jit(s, s.size, bounds, bounds.size)
 
 
 @_jit
@@ -98,7 +106,7 @@ def _initial_step(s, f0, rtol, atol, span, nrm):
 
 
 @_jit
-def advance(t, t_end, h, s, K, tmp, snew, t_out, out, k_out, f, hf, sh, run, w, tol, steps_left):
+def advance(t, t_end, h, s, K, tmp, snew, t_out, out, k_out, f, hf, v, tol, steps_left):
     """Dormand-Prince 5(4) steps from ``t`` to ``t_end``; ``K[0]`` must hold the RHS at ``t``.
 
     ``s`` is advanced in place; dense-output samples ``t_out[k_out:] <= t_end`` go to
@@ -128,13 +136,13 @@ def advance(t, t_end, h, s, K, tmp, snew, t_out, out, k_out, f, hf, sh, run, w, 
                 for j in range(st):
                     acc += h * _A[st, j] * K[j, i]
                 tmp[i] = acc
-            loop_rhs(t + _C[st] * h, tmp, K[st], f, hf, sh, run, w)
+            loop_rhs(t + _C[st] * h, tmp, K[st], f, hf, v)
         for i in range(ns):
             acc = s[i]
             for j in range(6):
                 acc += h * _B[j] * K[j, i]
             snew[i] = acc
-        loop_rhs(t + h, snew, K[6], f, hf, sh, run, w)
+        loop_rhs(t + h, snew, K[6], f, hf, v)
         n_rhs += 6
         err = 0.0
         for i in range(ns):
@@ -166,7 +174,7 @@ def advance(t, t_end, h, s, K, tmp, snew, t_out, out, k_out, f, hf, sh, run, w, 
                 s[i] = snew[i]
                 K[0, i] = K[6, i]
             n_steps += 1
-            status = diverged(s, sh.bounds)
+            status = _diverged_jit(s, ns, v.bounds, v.nx)
             if status != STATUS_OK:
                 return status, t, h, k_out, n_rhs, n_steps
             fac = 5.0 if err == 0.0 else min(5.0, max(0.2, 0.9 * err ** (-0.2)))
@@ -178,16 +186,16 @@ def advance(t, t_end, h, s, K, tmp, snew, t_out, out, k_out, f, hf, sh, run, w, 
 
 
 @_jit
-def segment(t, t_end, h, s, K, tmp, snew, t_out, out, k_out, f, hf, sh, run, w, tol, steps_left):
+def segment(t, t_end, h, s, K, tmp, snew, t_out, out, k_out, f, hf, v, tol, steps_left):
     """Integrate a smooth stretch ``[t, t_end]``: fresh RHS at ``t``, then :func:`advance`.
 
     ``h <= 0`` asks for a new initial step; otherwise the proposal ``h`` is carried on.
     """
-    loop_rhs(t, s, K[0], f, hf, sh, run, w)
+    loop_rhs(t, s, K[0], f, hf, v)
     if h <= 0.0:
         h = _initial_step(s, K[0], tol[0], tol[1], t_end - t, tol[2] if tol[2] > 0 else s.size)
     status, t, h, k_out, nr, nst = advance(
-        t, t_end, h, s, K, tmp, snew, t_out, out, k_out, f, hf, sh, run, w, tol, steps_left
+        t, t_end, h, s, K, tmp, snew, t_out, out, k_out, f, hf, v, tol, steps_left
     )
     return status, t, h, k_out, nr + 1, nst
 
@@ -211,6 +219,7 @@ def integrate(f, hf, sh, run, t_breaks, t_out, tol, max_steps, out):
     tmp = np.empty(ns)
     snew = np.empty(ns)
     w = make_work(sh, ns)
+    v = make_view(sh, run, w)
     n_rhs = 0
     n_steps = 0
     t = t_breaks[0]
@@ -221,7 +230,7 @@ def integrate(f, hf, sh, run, t_breaks, t_out, tol, max_steps, out):
     for seg in range(t_breaks.size - 1):
         status, t, h, k_out, nr, nst = segment(
             t, t_breaks[seg + 1], 0.0, s, K, tmp, snew, t_out, out, k_out,
-            f, hf, sh, run, w, tol, max_steps - n_steps,
+            f, hf, v, tol, max_steps - n_steps,
         )  # fmt: skip
         n_rhs += nr
         n_steps += nst
@@ -231,14 +240,14 @@ def integrate(f, hf, sh, run, t_breaks, t_out, tol, max_steps, out):
 
 
 @_jit
-def sample_controllers(tk, s, f, hf, sh, run, w, E_prev, k, holds):
+def sample_controllers(tk, s, f, hf, sh, run, w, v, E_prev, k, holds):
     """The controllers' action at sample ``tk``: read ``e_k``, step every channel (limits,
     rate, delay, algebraic loop), hold the total inputs, keep the next states in ``w``."""
     for i in range(sh.nu):
         w.u[i] = 0.0
     hf(tk, as_pointer(s), as_pointer(w.u), as_pointer(run.p), as_pointer(w.y))
     for c in range(sh.ch_out.size):
-        r, rn = reference_at(tk, sh, c)
+        r, rn = reference_at(tk, v, c)
         e = w.y[sh.ch_out[c]] - r
         ff = run.ff[c] * rn
         lo, hi = _bounds(sh.lim_lo[c], sh.lim_hi[c], sh.rate[c], sh.Ts, E_prev[c], ff)
@@ -266,6 +275,7 @@ def integrate_sampled(f, hf, sh, run, t_breaks, t_out, tol, max_steps, out, hold
     tmp = np.empty(ns)
     snew = np.empty(ns)
     w = make_work(sh, ns)
+    v = make_view(sh, run, w)
     nch = sh.ch_out.size
     E_prev = np.zeros(nch)
     n_rhs = 0
@@ -286,7 +296,7 @@ def integrate_sampled(f, hf, sh, run, t_breaks, t_out, tol, max_steps, out, hold
     while t < T:
         for i in range(c_lo, c_hi):
             s[i] = w.xnext[i]
-        sample_controllers(t, s, f, hf, sh, run, w, E_prev, k, holds)
+        sample_controllers(t, s, f, hf, sh, run, w, v, E_prev, k, holds)
         k += 1
         t_next = min(k * Ts, T)
         if t_next <= t:
@@ -297,7 +307,7 @@ def integrate_sampled(f, hf, sh, run, t_breaks, t_out, tol, max_steps, out, hold
             t_seg = min(t_next, t_breaks[nb]) if nb < t_breaks.size else t_next
             status, t, h, k_out, nr, nst = segment(
                 t, t_seg, h, s, K, tmp, snew, t_out, out, k_out,
-                f, hf, sh, run, w, tol, max_steps - n_steps,
+                f, hf, v, tol, max_steps - n_steps,
             )  # fmt: skip
             n_rhs += nr
             n_steps += nst

@@ -53,12 +53,15 @@ class SolverSettings:
 
 
 @functools.lru_cache(maxsize=512)
-def _designed(scheme, n, beta, tuning_key, eps_on):
+def _tuning(n, tuning_key, eps_on):
     if isinstance(tuning_key, Tuning):
-        t = tuning_key
-    else:
-        t = tuning_from_bandwidth(n, *tuning_key, eps_on)
-    return make_controller(scheme, n, beta, t)
+        return tuning_key
+    return tuning_from_bandwidth(n, *tuning_key, eps_on)
+
+
+@functools.lru_cache(maxsize=4096)
+def _designed(scheme, n, beta, tuning_key, eps_on):
+    return make_controller(scheme, n, beta, _tuning(n, tuning_key, eps_on))
 
 
 @dataclass(frozen=True)
@@ -138,7 +141,7 @@ class Channel:
                 raise ValueError("channel tuning: give a Tuning or (wn, zeta, eps)")
             if not isinstance(self.tuning, Tuning):
                 object.__setattr__(self, "tuning", tuple(float(v) for v in self.tuning))
-            self.design()  # validates the tuning against the order
+            _tuning(int(self.order), self.tuning, self.eps_on)  # validates it against n
         if not isinstance(self.reference, (RestToRest, Constant, FunctionReference)):
             raise ValueError("channel reference must be RestToRest, Constant or FunctionReference")
         if self.eps_on not in ("observer", "controller"):

@@ -1,10 +1,13 @@
 """The closed-loop right-hand side, generic over plants and channels (compiled by numba).
 
 The plant enters as two typed function arguments ``f``, ``h`` (C callbacks
-``void(t, x*, u*, p*, out*)``, see :mod:`dobadrc.plants.base`); everything else as the named
-tuples of :mod:`dobadrc.simulation.arrays`.  For a plant whose functions do not compile, the
-reference engine runs the very same source in Python (``loop_rhs.py_func``) with the plant's
-in-place Python functions (``loop_rhs_py``: the same source, made by the same factory).
+``void(t, x*, u*, p*, out*)``, see :mod:`dobadrc.plants.base`); the run's data as a
+:data:`View`: the named arrays of :mod:`dobadrc.simulation.arrays` and the scratch
+:data:`Work`, seen through raw pointers (flat, row-major).  Pointers carry no reference
+counts: handing the named tuples of arrays themselves to the hot loop measured 3x slower
+(numba counts references of every array of a tuple it passes or inlines).  In Python the
+same source runs on flat array views (``as_pointer`` is ``np.ravel`` there), for plants
+whose functions do not compile (``loop_rhs_py``).
 
 One evaluation at ``(t, s)``::
 
@@ -28,11 +31,13 @@ from ..plants.base import as_pointer
 from ..references import reference_value
 
 __all__ = [
+    "View",
     "Work",
     "loop_jacobian",
-    "loop_jacobian_py",
     "loop_rhs",
+    "loop_rhs_arrays",
     "loop_rhs_py",
+    "make_view",
     "make_work",
     "reference_at",
 ]
@@ -43,8 +48,16 @@ _ref = _inline(reference_value)
 _dist = _inline(disturbance_value)
 
 #: per-integration scratch: inputs, outputs, errors, controller commands, held inputs, and
-#: the discrete controllers' next states (sampled mode)
+#: the discrete controllers' next states and pending commands (sampled mode)
 Work = namedtuple("Work", "u y e v held xnext pending")
+
+#: what the right-hand side reads, as pointers (compiled) or flat views (Python)
+View = namedtuple(
+    "View",
+    "nch nd nu sampled m ncol ch_out ch_in ch_order ref_kind ref_par ref_c0 ref_n0 ref_cn "
+    "ref_nn ref_tab d_kind d_in d_par d_tab tables p off ff cA cBe cBu cC cD u y e v held "
+    "nx bounds",
+)
 
 
 @_jit
@@ -62,80 +75,102 @@ def make_work(sh, ns):
     )
 
 
+def _make_view(sh, run, w):
+    return View(
+        sh.ch_out.size, sh.d_kind.size, sh.nu, sh.sampled, run.cA.shape[1], sh.ref_c0.shape[1],
+        as_pointer(sh.ch_out), as_pointer(sh.ch_in), as_pointer(sh.ch_order),
+        as_pointer(sh.ref_kind), as_pointer(sh.ref_par), as_pointer(sh.ref_c0),
+        as_pointer(sh.ref_n0), as_pointer(sh.ref_cn), as_pointer(sh.ref_nn),
+        as_pointer(sh.ref_tab), as_pointer(sh.d_kind), as_pointer(sh.d_in),
+        as_pointer(sh.d_par), as_pointer(sh.d_tab), as_pointer(sh.tables),
+        as_pointer(run.p), as_pointer(run.off), as_pointer(run.ff), as_pointer(run.cA),
+        as_pointer(run.cBe), as_pointer(run.cBu), as_pointer(run.cC), as_pointer(run.cD),
+        as_pointer(w.u), as_pointer(w.y), as_pointer(w.e), as_pointer(w.v), as_pointer(w.held),
+        sh.bounds.size, as_pointer(sh.bounds),
+    )  # fmt: skip
+
+
+#: the view of ``(shared, run, work)``: pointers in compiled code (the arrays must outlive
+#: it: they do, as arguments of the integrating function), flat views in Python
+make_view = _inline(_make_view)
+make_view_py = _make_view
+
+
 @_jit
-def reference_at(t, sh, c):
+def reference_at(t, v, c):
     """``(r, r^(n))`` of channel ``c`` at ``t``."""
     return _ref(
-        t,
-        c,
-        sh.ref_kind[c],
-        sh.ref_par,
-        sh.ref_c0,
-        sh.ref_n0[c],
-        sh.ref_cn,
-        sh.ref_nn[c],
-        sh.ch_order[c],
-        sh.tables,
-        sh.ref_tab[c, 0],
-        sh.ref_tab[c, 1],
-    )
+        t, c, v.ref_kind[c], v.ref_par, v.ref_c0, v.ref_n0[c], v.ref_cn, v.ref_nn[c], v.ncol,
+        v.ch_order[c], v.tables, v.ref_tab[2 * c], v.ref_tab[2 * c + 1],
+    )  # fmt: skip
 
 
-def _make_loop_rhs():
-    def loop_rhs(t, s, ds, f, h, sh, run, w):
+def _make_loop_rhs(ref, dist):
+    def loop_rhs(t, s, ds, f, h, v):
         """Closed-loop right-hand side: writes ``ds = d s / dt`` and, as it goes, the loop's
-        signals into ``w`` (inputs ``u``, outputs ``y``, errors ``e``, commands ``v``).
-
-        One body on purpose: numba copies (and reference-counts) every array of a named
-        tuple handed to an inlined helper, which measured 3.5x slower on the crane.
-        """
-        nch = sh.ch_out.size
-        for i in range(sh.nu):
-            w.u[i] = 0.0
-        h(t, as_pointer(s), as_pointer(w.u), as_pointer(run.p), as_pointer(w.y))
+        signals into the work arrays (inputs ``u``, outputs ``y``, errors ``e``, commands
+        ``v``)."""
+        nch = v.nch
+        m = v.m
+        for i in range(v.nu):
+            v.u[i] = 0.0
+        h(t, as_pointer(s), v.u, v.p, v.y)
         for c in range(nch):
-            r, rn = _ref(
-                t, c, sh.ref_kind[c], sh.ref_par, sh.ref_c0, sh.ref_n0[c], sh.ref_cn,
-                sh.ref_nn[c], sh.ch_order[c], sh.tables, sh.ref_tab[c, 0], sh.ref_tab[c, 1],
+            r, rn = ref(
+                t, c, v.ref_kind[c], v.ref_par, v.ref_c0, v.ref_n0[c], v.ref_cn, v.ref_nn[c],
+                v.ncol, v.ch_order[c], v.tables, v.ref_tab[2 * c], v.ref_tab[2 * c + 1],
             )  # fmt: skip
-            e = w.y[sh.ch_out[c]] - r
-            w.e[c] = e
-            if sh.sampled != 0:  # zero-order hold: the total input is fixed over the sample
-                w.u[sh.ch_in[c]] += w.held[c]
-                w.v[c] = w.held[c] - run.ff[c] * rn
+            e = v.y[v.ch_out[c]] - r
+            v.e[c] = e
+            if v.sampled != 0:  # zero-order hold: the total input is fixed over the sample
+                v.u[v.ch_in[c]] += v.held[c]
+                v.v[c] = v.held[c] - v.ff[c] * rn
             else:
-                o = run.off[c]
-                v = run.cD[c] * e
-                for i in range(run.off[c + 1] - o):
-                    v += run.cC[c, i] * s[o + i]
-                w.v[c] = v
-                w.u[sh.ch_in[c]] += run.ff[c] * rn + v
-        for k in range(sh.d_kind.size):
-            w.u[sh.d_in[k]] += _dist(
-                t, k, sh.d_kind[k], sh.d_par, sh.tables, sh.d_tab[k, 0], sh.d_tab[k, 1]
+                o = v.off[c]
+                uc = v.cD[c] * e
+                for i in range(v.off[c + 1] - o):
+                    uc += v.cC[c * m + i] * s[o + i]
+                v.v[c] = uc
+                v.u[v.ch_in[c]] += v.ff[c] * rn + uc
+        for k in range(v.nd):
+            v.u[v.d_in[k]] += dist(
+                t, k, v.d_kind[k], v.d_par, v.tables, v.d_tab[2 * k], v.d_tab[2 * k + 1]
             )
-        f(t, as_pointer(s), as_pointer(w.u), as_pointer(run.p), as_pointer(ds))
+        f(t, as_pointer(s), v.u, v.p, as_pointer(ds))
         for c in range(nch):
-            o = run.off[c]
-            n = run.off[c + 1] - o
-            if sh.sampled != 0:  # discrete controllers change at samples only
+            o = v.off[c]
+            n = v.off[c + 1] - o
+            if v.sampled != 0:  # discrete controllers change at samples only
                 for i in range(n):
                     ds[o + i] = 0.0
             else:
-                e, v = w.e[c], w.v[c]
+                e, uc = v.e[c], v.v[c]
                 for i in range(n):
-                    acc = run.cBe[c, i] * e + run.cBu[c, i] * v
+                    acc = v.cBe[c * m + i] * e + v.cBu[c * m + i] * uc
                     for j in range(n):
-                        acc += run.cA[c, i, j] * s[o + j]
+                        acc += v.cA[(c * m + i) * m + j] * s[o + j]
                     ds[o + i] = acc
-            ds[run.off[nch] + c] = w.e[c] * w.e[c]
+            ds[v.off[nch] + c] = v.e[c] * v.e[c]
 
     return loop_rhs
 
 
-def _make_jacobian(rhs):
+#: compiled form (plant as C callbacks) and the same source in Python (reference engine for
+#: plants that do not compile)
+loop_rhs = _jit(_make_loop_rhs(_ref, _dist))
+loop_rhs_py = _make_loop_rhs(reference_value, disturbance_value)
+
+
+@_jit
+def loop_rhs_arrays(t, s, ds, f, h, sh, run, w):
+    """:func:`loop_rhs` from the named arrays (for callers in Python: scipy, signals)."""
+    loop_rhs(t, s, ds, f, h, make_view(sh, run, w))
+
+
+def _make_jacobian(rhs, view):
     def loop_jacobian(t, s, idx, f, h, sh, run, w):
         """Central-difference Jacobian of :func:`loop_rhs` over the states ``idx``."""
+        vw = view(sh, run, w)
         m = idx.size
         J = np.empty((m, m))
         f1 = np.empty(s.size)
@@ -145,9 +180,9 @@ def _make_jacobian(rhs):
             i = idx[col]
             d = 1e-6 * max(1.0, abs(s[i]))
             sp[i] = s[i] + d
-            rhs(t, sp, f1, f, h, sh, run, w)
+            rhs(t, sp, f1, f, h, vw)
             sp[i] = s[i] - d
-            rhs(t, sp, f2, f, h, sh, run, w)
+            rhs(t, sp, f2, f, h, vw)
             sp[i] = s[i]
             for row in range(m):
                 J[row, col] = (f1[idx[row]] - f2[idx[row]]) / (2.0 * d)
@@ -156,9 +191,5 @@ def _make_jacobian(rhs):
     return loop_jacobian
 
 
-#: compiled forms (plant as C callbacks) ...
-loop_rhs = _jit(_make_loop_rhs())
-loop_jacobian = _jit(_make_jacobian(loop_rhs))
-#: ... and the same source in Python, for plants that do not compile (reference engine)
-loop_rhs_py = _make_loop_rhs()
-loop_jacobian_py = _make_jacobian(loop_rhs_py)
+loop_jacobian = _jit(_make_jacobian(loop_rhs, make_view))
+loop_jacobian_py = _make_jacobian(loop_rhs_py, make_view_py)

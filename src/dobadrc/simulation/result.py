@@ -120,13 +120,13 @@ class SimulationResult:
         """
         if self.states is None:
             raise ValueError("this run was not recorded (use record=True)")
-        from .loop_rhs import loop_rhs, loop_rhs_py, make_work
+        from .loop_rhs import loop_rhs_arrays, loop_rhs_py, make_view_py, make_work
 
         st = self.setup
         sc = st.scenario
         pl = sc.plant
         ks = pl.kernels()
-        rhs = loop_rhs_py if ks is None else loop_rhs
+
         f, h = ks if ks is not None else (pl.f_into, pl.h_into)
         n = self.t.size
         nch = st.nch
@@ -144,7 +144,10 @@ class SimulationResult:
             if st.sampled:
                 j = min(int(np.floor(t / Ts + 1e-9)), self.holds.shape[0] - 1)
                 w.held[:] = self.holds[j, :, 0]
-            rhs(float(t), s, np.empty(s.size), f, h, st.shared, st.run, w)
+            if ks is None:
+                loop_rhs_py(float(t), s, np.empty(s.size), f, h, make_view_py(st.shared, st.run, w))
+            else:
+                loop_rhs_arrays(float(t), s, np.empty(s.size), f, h, st.shared, st.run, w)
             U[k], Y[k], E[k], V[k] = w.u, w.y, w.e, w.v
             R[k] = [sc_reference(st, t, c)[0] for c in range(nch)]
         out = {"t": self.t}
