@@ -31,6 +31,7 @@ __all__ = [
     "Step",
     "Tabulated",
     "disturbance_value",
+    "spec_waveform",
 ]
 
 DIST_STEP, DIST_SINE, DIST_SPEC, DIST_TABLE = 0, 1, 2, 3
@@ -148,9 +149,16 @@ class Tabulated:
         return ()
 
 
-def disturbance_value(t, k, kind, par, table, off, n):
+def spec_waveform(t):
+    """SPEC section 2's ``w(t) = exp(-sin^2(0.2 t)) sin(4 t) cos(t)`` (dimensionless)."""
+    return math.exp(-(math.sin(0.2 * t) ** 2)) * math.sin(4.0 * t) * math.cos(t)
+
+
+def disturbance_value(t, k, kind, par, table, off, n, w):
     """Value at ``t`` of disturbance ``k``; its parameters are ``par[4 k : 4 k + 4]`` of the
-    engine's flat rows (plain arithmetic on flat arrays or pointers)."""
+    engine's flat rows (plain arithmetic on flat arrays or pointers).  ``w`` is
+    :func:`spec_waveform` at ``t`` (computed once per evaluation by the caller when any
+    disturbance is a :class:`SpecWaveform`)."""
     b = 4 * k
     if kind == DIST_STEP:
         return par[b] if t >= par[b + 1] else 0.0
@@ -158,6 +166,5 @@ def disturbance_value(t, k, kind, par, table, off, n):
         return par[b] * math.sin(par[b + 1] * t + par[b + 2]) if t >= par[b + 3] else 0.0
     if kind == DIST_TABLE:
         return catmull_rom(table, off, n, t / par[b])
-    w = math.exp(-(math.sin(0.2 * t) ** 2)) * math.sin(4.0 * t) * math.cos(t)
     step = 1.0 if t >= par[b + 2] else 0.0
     return par[b] * w + par[b + 1] * step

@@ -26,7 +26,7 @@ from collections import namedtuple
 import numba
 import numpy as np
 
-from ..disturbances import disturbance_value
+from ..disturbances import DIST_SPEC, disturbance_value, spec_waveform
 from ..plants.base import as_pointer
 from ..references import reference_value
 
@@ -46,6 +46,7 @@ _jit = numba.njit(cache=True, error_model="numpy")
 _inline = numba.njit(cache=True, error_model="numpy", inline="always")
 _ref = _inline(reference_value)
 _dist = _inline(disturbance_value)
+_spec = _inline(spec_waveform)
 
 #: per-integration scratch: inputs, outputs, errors, controller commands, held inputs, and
 #: the discrete controllers' next states and pending commands (sampled mode)
@@ -56,7 +57,7 @@ View = namedtuple(
     "View",
     "nch nd nu sampled m ncol ch_out ch_in ch_order ref_kind ref_par ref_c0 ref_n0 ref_cn "
     "ref_nn ref_tab d_kind d_in d_par d_tab tables p off ff cA cBe cBu cC cD u y e v held "
-    "nx bounds",
+    "nx bounds spec",
 )
 
 
@@ -86,12 +87,20 @@ def _make_view(sh, run, w):
         as_pointer(run.p), as_pointer(run.off), as_pointer(run.ff), as_pointer(run.cA),
         as_pointer(run.cBe), as_pointer(run.cBu), as_pointer(run.cC), as_pointer(run.cD),
         as_pointer(w.u), as_pointer(w.y), as_pointer(w.e), as_pointer(w.v), as_pointer(w.held),
-        sh.bounds.size, as_pointer(sh.bounds),
+        sh.bounds.size, as_pointer(sh.bounds), _any_spec(sh.d_kind),
     )  # fmt: skip
+
+
+def _any_spec(kinds):
+    for k in range(kinds.size):
+        if kinds[k] == DIST_SPEC:
+            return 1
+    return 0
 
 
 #: the view of ``(shared, run, work)``: pointers in compiled code (the arrays must outlive
 #: it: they do, as arguments of the integrating function), flat views in Python
+_any_spec = _inline(_any_spec)
 make_view = _inline(_make_view)
 make_view_py = _make_view
 
@@ -105,7 +114,7 @@ def reference_at(t, v, c):
     )  # fmt: skip
 
 
-def _make_loop_rhs(ref, dist):
+def _make_loop_rhs(ref, dist, spec):
     def loop_rhs(t, s, ds, f, h, v):
         """Closed-loop right-hand side: writes ``ds = d s / dt`` and, as it goes, the loop's
         signals into the work arrays (inputs ``u``, outputs ``y``, errors ``e``, commands
@@ -132,9 +141,10 @@ def _make_loop_rhs(ref, dist):
                     uc += v.cC[c * m + i] * s[o + i]
                 v.v[c] = uc
                 v.u[v.ch_in[c]] += v.ff[c] * rn + uc
+        wspec = spec(t) if v.spec != 0 else 0.0  # shared by every SPEC waveform
         for k in range(v.nd):
             v.u[v.d_in[k]] += dist(
-                t, k, v.d_kind[k], v.d_par, v.tables, v.d_tab[2 * k], v.d_tab[2 * k + 1]
+                t, k, v.d_kind[k], v.d_par, v.tables, v.d_tab[2 * k], v.d_tab[2 * k + 1], wspec
             )
         f(t, as_pointer(s), v.u, v.p, as_pointer(ds))
         for c in range(nch):
@@ -157,8 +167,8 @@ def _make_loop_rhs(ref, dist):
 
 #: compiled form (plant as C callbacks) and the same source in Python (reference engine for
 #: plants that do not compile)
-loop_rhs = _jit(_make_loop_rhs(_ref, _dist))
-loop_rhs_py = _make_loop_rhs(reference_value, disturbance_value)
+loop_rhs = _jit(_make_loop_rhs(_ref, _dist, _spec))
+loop_rhs_py = _make_loop_rhs(reference_value, disturbance_value, spec_waveform)
 
 
 @_jit
