@@ -331,3 +331,41 @@ def test_bad_wiring_is_refused(kw, field):
     ch = Channel(scheme="dob_adrc", order=2, beta=1.0, tuning=(2.0, 1.0, 0.3), **kw)
     with pytest.raises(ValueError, match=field):
         Scenario(pendulum(), [ch])
+
+
+def test_plant_from_nlsys_runs_compiled_like_the_library_plant():
+    # the library pendulum and the same equations handed over as a python-control nlsys
+    lib = pendulum()
+
+    def upd(t, x, u, p):
+        return np.array([x[1], (u[0] + u[1] - p[2] * x[1] - p[0] * p[3] * p[1] * np.sin(x[0]))
+                         / (p[0] * p[1] * p[1])])  # fmt: skip
+
+    def out(t, x, u, p):
+        return np.array([x[0]])
+
+    sys = control.nlsys(upd, out, inputs=["u", "d"], outputs=["th"], states=["th", "w"])
+    pl = Plant.from_nlsys(sys, params=dict(zip(lib.param_names, lib.params, strict=True)))
+    assert pl.compiled
+    ch = Channel(0, 0, 2, scheme="dob_adrc", beta=4.0, tuning=(6.0, 1.0, 0.2),
+                 reference=RestToRest(0.0, 0.5, 0.5, 2.5))  # fmt: skip
+    a = simulate(Scenario(pl, [ch], [Step(1, 0.1, 3.0)], 4.0), record=False)
+    b = simulate(Scenario(lib, [ch], [Step(1, 0.1, 3.0)], 4.0), record=False)
+    assert a.engine == "fast" and a.ISE(0) == pytest.approx(b.ISE(0), rel=1e-9)
+
+
+@pytest.mark.parametrize("kw", [{}, {"limit": 3.0, "rate_limit": 50.0}, {"delay": True}])
+def test_sampled_user_plant_fast_equals_discrete_controller_reference(kw):
+    # the compiled sampled driver against the public DiscreteController objects stepped per
+    # sample with scipy between samples (one sample step implementation for both)
+    ch = Channel(0, 0, 2, scheme="dob_adrc", beta=4.0, tuning=(5.0, 1.0, 0.25),
+                 reference=RestToRest(0.0, 0.5, 0.5, 2.5), sample_time=0.01, **kw)  # fmt: skip
+    sc = Scenario(pendulum(), [ch], [Step(1, 0.2, 3.0)], 4.0, TIGHT)
+    fast = simulate(sc, record=False)
+    ref = simulate(sc, "reference", record=False)
+    assert fast.completed and ref.completed
+    assert fast.ISE(0) == pytest.approx(ref.ISE(0), rel=1e-6)
+    scale = np.max(np.abs(ref.holds), axis=0)
+    assert np.all(np.abs(fast.holds - ref.holds) <= 1e-6 * scale)
+    if "limit" in kw:
+        assert np.max(np.abs(fast.holds[:, 0, 0])) <= 3.0 + 1e-12

@@ -33,10 +33,10 @@ import importlib.util
 import math
 import os
 import sys
-import tomllib
 
 import numpy as np
 
+from .._toml import read_toml
 from ..disturbances import Sine, SpecWaveform, Step
 from ..plants import BUILTIN, Plant
 from ..references import Constant, RestToRest
@@ -312,20 +312,12 @@ def scenario_from_config(data: dict, base_dir: str = ".") -> Scenario:
 
 def load_config(path: str) -> Scenario:
     """Read a configuration file (see module docstring); errors name the field or the line."""
-    try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
-    except FileNotFoundError:
-        raise ValueError(f"config file {path} not found") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"config file {path} is not valid TOML: {exc}") from None
-    return scenario_from_config(data, os.path.dirname(os.path.abspath(path)))
+    return scenario_from_config(read_toml(path), os.path.dirname(os.path.abspath(path)))
 
 
 def is_generic_config(path: str) -> bool:
     """Whether a TOML file is a generic config (has a ``[plant]`` table) or a crane scenario."""
     try:
-        with open(path, "rb") as fh:
-            return "plant" in tomllib.load(fh)
-    except (OSError, tomllib.TOMLDecodeError):
+        return "plant" in read_toml(path)
+    except ValueError:
         return False

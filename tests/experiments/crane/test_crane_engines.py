@@ -104,7 +104,7 @@ def test_loop_rhs_equals_independent_numpy_rhs(scheme, kw):
     crane's numpy ``state_derivative`` (independent of the engine's arrays)."""
     from dobadrc.plants import state_derivative
     from dobadrc.simulation import build
-    from dobadrc.simulation.loop_rhs import loop_rhs, make_work
+    from dobadrc.simulation.loop_rhs import loop_rhs_arrays, make_work
 
     sc = Scenario(**kw)
     setup = build(sc.to_scenario(scheme))
@@ -121,7 +121,7 @@ def test_loop_rhs_equals_independent_numpy_rhs(scheme, kw):
         s[:6] = rng.uniform(-0.5, 0.5, 6)
         s[6 : off[2]] = rng.uniform(-2, 2, off[2] - 6)
         ds = np.empty_like(s)
-        loop_rhs(t, s, ds, f, h, setup.shared, setup.run, w)
+        loop_rhs_arrays(t, s, ds, f, h, setup.shared, setup.run, w)
         # independent evaluation
         q = s[:3]
         e1 = r1 @ q - ch1.reference(t)[0]

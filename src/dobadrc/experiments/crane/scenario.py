@@ -50,11 +50,11 @@ from __future__ import annotations
 
 import functools
 import math
-import tomllib
 from dataclasses import asdict, astuple, dataclass, field, fields, replace
 
 import numpy as np
 
+from ..._toml import read_toml
 from ...design import DISCRETIZATIONS, tuning_from_bandwidth
 from ...disturbances import Sine, SpecWaveform, Tabulated
 from ...plants import PARAM_NAMES, CraneParams, crane_plant, flat_output_rows, input_gains
@@ -379,13 +379,4 @@ def _sub(key, value, cls, defaults):
 
 def load_scenario(path: str) -> CraneScenario:
     """Read a scenario TOML file (see module docstring); errors name the field or the line."""
-    try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
-    except FileNotFoundError:
-        raise ValueError(f"config file {path} not found") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"config file {path} is not valid TOML: {exc}") from None
-    except OSError as exc:
-        raise ValueError(f"cannot read config file {path}: {exc.strerror}") from None
-    return scenario_from_dict(data)
+    return scenario_from_dict(read_toml(path))
