@@ -8,18 +8,14 @@ from .crane import (
     CraneParams,
     crane_accelerations,
     end_effector,
-    flat_output_rows,
-    holding_inputs,
-    input_gains,
     kinetic_energy,
-    linearize,
     motor_forces,
     potential_energy,
     potential_hessian,
-    rest_pose,
     state_derivative,
 )
 from .crane_plant import crane_plant
+from .crane_statics import flat_output_rows, holding_inputs, input_gains, linearize, rest_pose
 from .library import BUILTIN, chain, dc_motor, pendulum, two_mass
 from .lti import lti_matrices
 

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .crane import CraneParams, flat_output_rows, state_derivative
+from .crane import CraneParams, state_derivative
+from .crane_statics import flat_output_rows
 
 __all__ = ["crane_iosystem"]
 

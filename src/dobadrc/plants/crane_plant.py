@@ -34,11 +34,9 @@ from .crane import (
     PARAM_NAMES,
     CraneParams,
     crane_accelerations,
-    flat_output_rows,
-    holding_inputs,
     motor_forces,
-    rest_pose,
 )
+from .crane_statics import flat_output_rows, holding_inputs, rest_pose
 
 __all__ = ["OUTPUT_ROW_NAMES", "PHYSICAL_PARAMS", "crane_plant"]
 
