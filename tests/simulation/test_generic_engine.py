@@ -369,3 +369,16 @@ def test_sampled_user_plant_fast_equals_discrete_controller_reference(kw):
     assert np.all(np.abs(fast.holds - ref.holds) <= 1e-6 * scale)
     if "limit" in kw:
         assert np.max(np.abs(fast.holds[:, 0, 0])) <= 3.0 + 1e-12
+
+
+def test_result_signals_to_pandas_and_metrics():
+    sc = _scenario("pendulum", "roeso_adrc")
+    r = simulate(sc)
+    df = r.to_pandas()
+    assert df.index.name == "t" and len(df) == r.t.size
+    assert {"th", "w", "u", "d", "th.y", "th.r", "th.e", "th.u", "th.input", "th.z"} <= set(df)
+    np.testing.assert_allclose(df["th.e"], df["th.y"] - df["th.r"], atol=1e-12)
+    np.testing.assert_allclose(df["th.y"], df["th"])  # the output is the angle
+    m = r.metrics()["th"]
+    assert m["final_error"] == pytest.approx(df["th.e"].iloc[-1])
+    assert m["IAE"] > 0 and m["peak_error"] >= abs(m["final_error"])
