@@ -1,10 +1,11 @@
 """Adaptive Dormand-Prince 5(4) with Shampine's dense output, over the generic closed loop.
 
-:func:`integrate` runs a continuous loop, :func:`integrate_sampled` a sampled-data one
-(controllers stepped at ``t_k = k Ts`` by :func:`~dobadrc.design.sample_step.sample_step`,
-inputs held, plant and disturbances integrated between samples); both go through
-:func:`segment`/:func:`advance` and :func:`diverged`, the one divergence test.  Compiled by
-numba with ``cache=True``; the plant is the typed function pair ``(f, h)``.
+:func:`integrate` runs one continuous or sampled-data loop (controllers stepped at
+``t_k = k Ts`` by :func:`~dobadrc.design.sample_step.sample_step`, inputs held, plant and
+disturbances integrated between samples) through :func:`segment`/:func:`advance` and
+:func:`diverged`, the one divergence test; :func:`integrate_batch` runs a batch in
+parallel.  Compiled by numba with ``cache=True``; the plant is the typed function pair
+``(f, h)``.
 
 Butcher tableau: Dormand & Prince (1980); dense output: Hairer, Norsett & Wanner, Solving
 ODEs I, sec. II.6 (the same numbers as scipy's RK45).  The error norm is the RMS over the
@@ -34,7 +35,7 @@ __all__ = [
     "diverged",
     "integrate",
     "integrate_batch",
-    "integrate_sampled",
+    "sample_controllers",
 ]
 
 _jit = numba.njit(cache=True, error_model="numpy")
@@ -209,37 +210,6 @@ def _record_start(t, s, t_out, out, k_out):
 
 
 @_jit
-def integrate(f, hf, sh, run, t_breaks, t_out, tol, max_steps, out):
-    """Integrate a continuous loop from ``t_breaks[0]`` to ``t_breaks[-1]`` (restarting at
-    each break).  ``out`` (len(t_out), ns) receives dense-output samples ((0, ns) to skip).
-    Returns ``(status, t_reached, s_final, n_rhs)``."""
-    ns = run.ns
-    s = run.x0[:ns].copy()
-    K = np.empty((7, ns))
-    tmp = np.empty(ns)
-    snew = np.empty(ns)
-    w = make_work(sh, ns)
-    v = make_view(sh, run, w)
-    n_rhs = 0
-    n_steps = 0
-    t = t_breaks[0]
-    status = diverged(s, sh.bounds)
-    if status != STATUS_OK:
-        return status, t, s, n_rhs
-    k_out = _record_start(t, s, t_out, out, 0)
-    for seg in range(t_breaks.size - 1):
-        status, t, h, k_out, nr, nst = segment(
-            t, t_breaks[seg + 1], 0.0, s, K, tmp, snew, t_out, out, k_out,
-            f, hf, v, tol, max_steps - n_steps,
-        )  # fmt: skip
-        n_rhs += nr
-        n_steps += nst
-        if status != STATUS_OK:
-            return status, t, s, n_rhs
-    return STATUS_OK, t, s, n_rhs
-
-
-@_jit
 def sample_controllers(tk, s, f, hf, sh, run, w, v, E_prev, k, holds):
     """The controllers' action at sample ``tk``: read ``e_k``, step every channel (limits,
     rate, delay, algebraic loop), hold the total inputs, keep the next states in ``w``."""
@@ -265,10 +235,17 @@ def sample_controllers(tk, s, f, hf, sh, run, w, v, E_prev, k, holds):
 
 
 @_jit
-def integrate_sampled(f, hf, sh, run, t_breaks, t_out, tol, max_steps, out, holds):
-    """A sampled-data run: at ``t_k = k Ts`` :func:`sample_controllers`; the recorded state
-    carries the controller state of the current sample.  ``holds[k, c]`` receives the held
-    total input and the command of channel ``c``.  Returns like :func:`integrate`."""
+def integrate(f, hf, sh, run, t_breaks, t_out, tol, max_steps, out, holds):
+    """Integrate one run from ``t_breaks[0]`` to ``t_breaks[-1]``, continuous or sampled-data.
+
+    Continuous: Dormand-Prince over each smooth stretch between breaks, restarted (fresh
+    initial step) at every break.  Sampled (``sh.sampled``): at ``t_k = k Ts``
+    :func:`sample_controllers`, then the plant with the inputs held, the step size carried
+    across samples; the recorded state carries the controller state of the current sample
+    and ``holds[k, c]`` receives the held total input and the command of channel ``c``.
+    ``out`` (len(t_out), ns) receives dense-output samples ((0, ns) to skip).  Returns
+    ``(status, t_reached, s_final, n_rhs)``.
+    """
     ns = run.ns
     s = run.x0[:ns].copy()
     K = np.empty((7, ns))
@@ -277,12 +254,12 @@ def integrate_sampled(f, hf, sh, run, t_breaks, t_out, tol, max_steps, out, hold
     w = make_work(sh, ns)
     v = make_view(sh, run, w)
     nch = sh.ch_out.size
+    sampled = sh.sampled != 0
     E_prev = np.zeros(nch)
     n_rhs = 0
     n_steps = 0
     t = t_breaks[0]
     T = t_breaks[t_breaks.size - 1]
-    Ts = sh.Ts
     c_lo, c_hi = run.off[0], run.off[nch]
     for i in range(c_lo, c_hi):
         w.xnext[i] = s[i]
@@ -294,19 +271,21 @@ def integrate_sampled(f, hf, sh, run, t_breaks, t_out, tol, max_steps, out, hold
     nb = 1
     k = 0
     while t < T:
-        for i in range(c_lo, c_hi):
-            s[i] = w.xnext[i]
-        sample_controllers(t, s, f, hf, sh, run, w, v, E_prev, k, holds)
-        k += 1
-        t_next = min(k * Ts, T)
-        if t_next <= t:
-            t_next = T
+        t_next = T
+        if sampled:
+            for i in range(c_lo, c_hi):
+                s[i] = w.xnext[i]
+            sample_controllers(t, s, f, hf, sh, run, w, v, E_prev, k, holds)
+            k += 1
+            t_next = min(k * sh.Ts, T)
+            if t_next <= t:
+                t_next = T
         while t < t_next:
             while nb < t_breaks.size - 1 and t_breaks[nb] <= t:
                 nb += 1
             t_seg = min(t_next, t_breaks[nb]) if nb < t_breaks.size else t_next
             status, t, h, k_out, nr, nst = segment(
-                t, t_seg, h, s, K, tmp, snew, t_out, out, k_out,
+                t, t_seg, h if sampled else 0.0, s, K, tmp, snew, t_out, out, k_out,
                 f, hf, v, tol, max_steps - n_steps,
             )  # fmt: skip
             n_rhs += nr
@@ -333,14 +312,9 @@ def integrate_batch(f, hf, sh, B, grid, tol, max_steps, OUT, HOLDS, counts, t_re
     for b in numba.prange(B.ns.size):
         run = _member(B, b)
         ns = run.ns
-        if sh.sampled != 0:
-            st, tr, sf, nr = integrate_sampled(
-                f, hf, sh, run, t_breaks, t_out, tol, max_steps, OUT[b, :, :ns], HOLDS[b]
-            )
-        else:
-            st, tr, sf, nr = integrate(
-                f, hf, sh, run, t_breaks, t_out, tol, max_steps, OUT[b, :, :ns]
-            )
+        st, tr, sf, nr = integrate(
+            f, hf, sh, run, t_breaks, t_out, tol, max_steps, OUT[b, :, :ns], HOLDS[b]
+        )
         counts[b, 0] = st
         counts[b, 1] = nr
         t_reached[b] = tr
