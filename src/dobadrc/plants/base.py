@@ -21,13 +21,12 @@ from __future__ import annotations
 
 import hashlib
 import inspect
-import math
 import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["KERNEL_SIGNATURE", "Plant", "PlantCompileWarning", "as_pointer"]
+__all__ = ["Plant", "PlantCompileWarning", "as_pointer", "kernel_signature"]
 
 
 class PlantCompileWarning(UserWarning):
@@ -41,16 +40,15 @@ def _signature():
     return types.void(types.float64, P, P, P, P)
 
 
-#: ``void(t, x*, u*, p*, out*)``: the C signature of a compiled plant function.
-KERNEL_SIGNATURE = None
+_SIGNATURE = []
 
 
 def kernel_signature():
-    """The numba signature of compiled plant functions (built on first use)."""
-    global KERNEL_SIGNATURE
-    if KERNEL_SIGNATURE is None:
-        KERNEL_SIGNATURE = _signature()
-    return KERNEL_SIGNATURE
+    """``void(t, x*, u*, p*, out*)``: the numba signature of compiled plant functions (built
+    on first use, so that importing dobadrc.plants does not import numba's typing)."""
+    if not _SIGNATURE:
+        _SIGNATURE.append(_signature())
+    return _SIGNATURE[0]
 
 
 def as_pointer(a):
@@ -391,8 +389,3 @@ def _compile_functions(f, h, nx, nu, npar, ny):
         key = hashlib.sha256(src.encode()).hexdigest()
         out.append(_adapter(jf, nx, nu, npar, n, key))
     return tuple(out)
-
-
-def finite(v) -> bool:
-    """Whether a float is finite (helper for equilibrium solvers)."""
-    return math.isfinite(v)

@@ -192,6 +192,7 @@ def _run_reference(setup, record, rtol, atol):
         ]
         Ts = sc.sample_time
         E_prev = np.zeros(setup.nch)
+        view = make_view_py(setup.shared, setup.run, make_work(setup.shared, setup.run.ns))
         pieces = [(k * Ts, min((k + 1) * Ts, sc.t_final), k) for k in range(nk)]
     else:
         pieces = [(0.0, sc.t_final, -1)]
@@ -204,7 +205,7 @@ def _run_reference(setup, record, rtol, atol):
             w.u[:] = 0.0
             y = sc.plant.h(tk, s, w.u, setup.run.p)
             for c, (dc, ch) in enumerate(zip(ctrl, sc.channels, strict=True)):
-                r, rn = sc_reference(setup, tk, c)
+                r, rn = sc_reference(setup, tk, c, view)
                 ff = setup.run.ff[c] * rn
                 lo, hi = sample_bounds(*ch.limits, ch.rate_limit or math.inf, Ts, E_prev[c], ff)
                 cmd = dc.step(y[ch.output] - r, u_min=lo, u_max=hi)
@@ -230,11 +231,13 @@ def _run_reference(setup, record, rtol, atol):
     return _finish(setup, "reference", I.STATUS_OK, sc.t_final, s, t_out, states, counter[0], holds)
 
 
-def sc_reference(setup, t, c):
-    """``(r, r^(n))`` of channel ``c`` at ``t`` (the engine's own evaluation)."""
+def sc_reference(setup, t, c, v=None):
+    """``(r, r^(n))`` of channel ``c`` at ``t`` (the engine's own evaluation); ``v`` is a
+    view from ``make_view_py`` (made here when not given)."""
     from ..references import reference_value
 
-    v = make_view_py(setup.shared, setup.run, make_work(setup.shared, setup.run.ns))
+    if v is None:
+        v = make_view_py(setup.shared, setup.run, make_work(setup.shared, setup.run.ns))
     return reference_value(
         float(t), c, v.ref_kind[c], v.ref_par, v.ref_c0, v.ref_n0[c], v.ref_cn, v.ref_nn[c],
         v.ncol, v.ch_order[c], v.tables, v.ref_tab[2 * c], v.ref_tab[2 * c + 1],

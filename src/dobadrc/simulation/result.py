@@ -139,6 +139,8 @@ class SimulationResult:
         Ts = sc.sample_time
         from .engines import sc_reference
 
+        view = make_view_py(st.shared, st.run, w)
+
         for k in range(n):
             t, s = self.t[k], self.states[k]
             if st.sampled:
@@ -149,7 +151,7 @@ class SimulationResult:
             else:
                 loop_rhs_arrays(float(t), s, np.empty(s.size), f, h, st.shared, st.run, w)
             U[k], Y[k], E[k], V[k] = w.u, w.y, w.e, w.v
-            R[k] = [sc_reference(st, t, c)[0] for c in range(nch)]
+            R[k] = [sc_reference(st, t, c, view)[0] for c in range(nch)]
         out = {"t": self.t}
         for i, name in enumerate(pl.states):
             out[name] = self.states[:, i]
