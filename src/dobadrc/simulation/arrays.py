@@ -11,6 +11,7 @@ axis in :class:`Batch`.  State layout of a run::
 
 from __future__ import annotations
 
+import functools
 from collections import namedtuple
 from dataclasses import dataclass
 
@@ -127,11 +128,17 @@ def _shared(sc) -> tuple[Shared, list]:
     return sh, sorted(b for b in breaks if 0.0 <= b <= T)
 
 
+@functools.lru_cache(maxsize=4096)
+def _system(controller):
+    """A design object's realisation (the cached designs of sweeps reuse theirs)."""
+    return controller.system()
+
+
 def build(sc) -> RunSetup:
     """Design every channel's controller and pack the scenario for the engines."""
     sh, breaks = _shared(sc)
     ctrls = tuple(ch.design() for ch in sc.channels)
-    systems = tuple(c.system() for c in ctrls)
+    systems = tuple(_system(c) for c in ctrls)
     discrete = None
     if sc.sample_time is not None:
         discrete = tuple(

@@ -23,6 +23,20 @@ def _quiet(sh):
     )
 
 
+_EQ_CACHE: dict = {}
+
+
+def _equilibrium(pl, y, p, driven):
+    """``pl.equilibrium``, remembered per (plant, targets, parameters): a beta sweep asks for
+    the same rest state at every point."""
+    key = (id(pl), y.tobytes(), np.asarray(p, float).tobytes(), driven)
+    if key not in _EQ_CACHE:
+        if len(_EQ_CACHE) > 4096:
+            _EQ_CACHE.clear()
+        _EQ_CACHE[key] = (pl, pl.equilibrium(y, p, list(driven)))
+    return _EQ_CACHE[key][1]
+
+
 def _t_settled(setup) -> float:
     ends = [max(ch.reference.breaks(), default=0.0) for ch in setup.scenario.channels]
     return float(max(ends)) + 1.0
@@ -43,7 +57,7 @@ def operating_point(setup, result=None):
         y = np.full(pl.ny, np.nan)
         for ch, v in zip(sc.channels, finals, strict=True):
             y[ch.output] = v
-        eq = pl.equilibrium(y, run.p, [ch.input for ch in sc.channels])
+        eq = _equilibrium(pl, y, run.p, tuple(ch.input for ch in sc.channels))
         if eq is None:
             return None
         x, u = eq
