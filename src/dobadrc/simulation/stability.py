@@ -104,6 +104,16 @@ def spectral_abscissa(setup, result=None) -> float:
     return float(np.max(np.linalg.eigvals(J).real))
 
 
+def _central(fn, x, j):
+    """Central difference of ``fn`` along entry ``j`` of ``x`` (step ``1e-6 max(1, |x_j|)``,
+    as the engine's Jacobian)."""
+    d = 1e-6 * max(1.0, abs(x[j]))
+    xp, xm = x.copy(), x.copy()
+    xp[j] += d
+    xm[j] -= d
+    return (fn(xp) - fn(xm)) / (2 * d)
+
+
 def _sampled_abscissa(setup, s_op, holds, sh, jac, w, t):
     from scipy.linalg import expm
 
@@ -119,24 +129,14 @@ def _sampled_abscissa(setup, s_op, holds, sh, jac, w, t):
     from .engines import _plant_rhs
 
     for c in range(nch):
-        d = 1e-6 * max(1.0, abs(holds[c]))
-        hp, hm = holds.copy(), holds.copy()
-        hp[c] += d
-        hm[c] -= d
-        B[:, c] = (_plant_rhs(setup, sh, t, s_op, hp) - _plant_rhs(setup, sh, t, s_op, hm))[:n] / (
-            2 * d
-        )
+        B[:, c] = _central(lambda hh: _plant_rhs(setup, sh, t, s_op, hh)[:n], holds, c)
     M = expm(np.block([[A, B], [np.zeros((nch, n + nch))]]) * Ts)
     Phi, Gam = M[:n, :n], M[:n, n:]
     C = np.zeros((nch, n))
+    u0 = np.zeros(pl.nu)
+    rows = [ch.output for ch in sc.channels]
     for j in range(n):
-        d = 1e-6 * max(1.0, abs(s_op[j]))
-        sp, sm = s_op.copy(), s_op.copy()
-        sp[j] += d
-        sm[j] -= d
-        u0 = np.zeros(pl.nu)
-        dy = (pl.h(t, sp, u0, run.p) - pl.h(t, sm, u0, run.p)) / (2 * d)
-        C[:, j] = [dy[ch.output] for ch in sc.channels]
+        C[:, j] = _central(lambda x: pl.h(t, x, u0, run.p)[rows], s_op, j)
     ds = setup.discrete
     sizes = [d.nstates for d in ds]
     delays = [ch.delay for ch in sc.channels]

@@ -1,7 +1,7 @@
 """The paper's experiment on the flexible crane (section III): its scenario, runs,
 ``reproduce`` and the sampled-data study, all on the generic engine."""
 
-from .runs import SCHEME_LABELS, SCHEMES, crane_record, simulate_crane, simulate_crane_batch
+from .runs import SCHEME_LABELS, SCHEMES, crane_record, simulate_crane
 from .scenario import ChannelTuning, CraneScenario, load_scenario, nominal_model
 
 __all__ = [
@@ -13,5 +13,4 @@ __all__ = [
     "load_scenario",
     "nominal_model",
     "simulate_crane",
-    "simulate_crane_batch",
 ]

@@ -6,11 +6,10 @@ from __future__ import annotations
 import numpy as np
 
 from ...plants import end_effector
-from ...simulation import run_batch, simulate
-from ...simulation.arrays import build
+from ...simulation import simulate
 from .scenario import CraneScenario
 
-__all__ = ["SCHEME_LABELS", "SCHEMES", "crane_record", "simulate_crane", "simulate_crane_batch"]
+__all__ = ["SCHEME_LABELS", "SCHEMES", "crane_record", "end_effector_error", "simulate_crane"]
 
 SCHEMES = ("roeso_adrc", "dob_adrc")
 SCHEME_LABELS = {"roeso_adrc": "ROESO-ADRC", "dob_adrc": "DOB+ADRC"}
@@ -28,25 +27,6 @@ def simulate_crane(
     """One run of the crane experiment (``crane`` overrides the simulated parameters)."""
     sc = scenario or CraneScenario()
     return simulate(sc.to_scenario(scheme, crane), engine, record, rtol, atol)
-
-
-def simulate_crane_batch(scenario: CraneScenario, points, rtol=None, atol=None):
-    """``points``: ``(scheme, beta_scale, crane_param_overrides)``; one parallel batch per
-    scheme (members of a batch share the plant object)."""
-    out = [None] * len(points)
-    base = {s: scenario.to_scenario(s) for s in {p[0] for p in points}}
-    for scheme, gen in base.items():
-        idx = [i for i, p in enumerate(points) if p[0] == scheme]
-        setups = []
-        for i in idx:
-            _, b, params = points[i]
-            sc = gen.with_channels(beta_scale=float(b)) if b != gen.channels[0].beta_scale else gen
-            if params:
-                sc = sc.replace(params=dict(params))
-            setups.append(build(sc))
-        for i, r in zip(idx, run_batch(setups, False, rtol, atol), strict=True):
-            out[i] = r
-    return out
 
 
 def end_effector_error(res, scenario: CraneScenario) -> float:
