@@ -124,10 +124,11 @@ def test_fig5_shapes_with_force_injection_default(outdir):
 
 
 def test_voltage_variant_gives_the_first_release_numbers(tmp_path):
-    # source: tests/data/crane_pins_pre_redesign.json (the pre-redesign engine)
-    pins = json.loads(
-        (pathlib.Path(__file__).parents[1] / "data" / "crane_pins_pre_redesign.json").read_text()
-    )["runs"]
+    # source: tests/data/crane_pins.json (the first release's runs, re-pinned after the
+    # integrator's left-limit fix, which moved them by <= 4.1e-6; see test_pins.py)
+    pins = json.loads((pathlib.Path(__file__).parents[1] / "data" / "crane_pins.json").read_text())[
+        "runs"
+    ]
     out = tmp_path / "v"
     assert main(["reproduce", "--out", str(out), "--disturbance", "voltage", "--no-sweep"]) == 0
     s = json.loads((out / "summary.json").read_text())

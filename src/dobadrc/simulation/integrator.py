@@ -110,6 +110,9 @@ def _initial_step(s, f0, rtol, atol, span, nrm):
 def advance(t, t_end, h, s, K, tmp, snew, t_out, out, k_out, f, hf, v, tol, steps_left):
     """Dormand-Prince 5(4) steps from ``t`` to ``t_end``; ``K[0]`` must hold the RHS at ``t``.
 
+    The right-hand side is evaluated on ``[t, t_end)``: a stage at ``t_end`` is taken one
+    ulp before it (the left limit at a break).
+
     ``s`` is advanced in place; dense-output samples ``t_out[k_out:] <= t_end`` go to
     ``out``; ``tol = (rtol, atol, norm_size)``.  Returns ``(status, t, h_next, k_out, n_rhs,
     n_steps)``.
@@ -121,6 +124,9 @@ def advance(t, t_end, h, s, K, tmp, snew, t_out, out, k_out, f, hf, v, tol, step
     n_rhs = 0
     n_steps = 0
     n_out = out.shape[0]
+    # stages landing on t_end see the left limit: t_end is a break (a step disturbance
+    # switches there) and the segment is the smooth stretch before it
+    t_left = np.nextafter(t_end, -np.inf)
     while t < t_end:
         if n_steps >= steps_left:
             return STATUS_MAXSTEPS, t, h, k_out, n_rhs, n_steps
@@ -137,13 +143,13 @@ def advance(t, t_end, h, s, K, tmp, snew, t_out, out, k_out, f, hf, v, tol, step
                 for j in range(st):
                     acc += h * _A[st, j] * K[j, i]
                 tmp[i] = acc
-            loop_rhs(t + _C[st] * h, tmp, K[st], f, hf, v)
+            loop_rhs(min(t + _C[st] * h, t_left), tmp, K[st], f, hf, v)
         for i in range(ns):
             acc = s[i]
             for j in range(6):
                 acc += h * _B[j] * K[j, i]
             snew[i] = acc
-        loop_rhs(t + h, snew, K[6], f, hf, v)
+        loop_rhs(t_left if last else t + h, snew, K[6], f, hf, v)
         n_rhs += 6
         err = 0.0
         for i in range(ns):

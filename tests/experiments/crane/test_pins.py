@@ -1,11 +1,16 @@
-"""Every crane number of the first release, unchanged on the generic engine.
+"""Every crane number of the first release, pinned.
 
-Source of every reference number: ``tests/data/crane_pins_pre_redesign.json``, written by
+Sources: ``tests/data/crane_pins_pre_redesign.json``, written by
 ``tests/data/make_pins_pre_redesign.py`` with the pre-redesign engine (commit abb18ef, the
-crane-specific kernel), before the generic engine replaced it.  That release injected the
-disturbances into the motor voltages by default, so its default runs are pinned here as
-``disturbance = "voltage"``.  ISEs must agree to 1e-9 relative (they agree bit for bit:
-the integrator's step sequence is identical, ``n_rhs`` is pinned exactly).
+crane-specific kernel); the generic engine reproduced it bit for bit.  That release injected
+the disturbances into the motor voltages by default, so its default runs are pinned here as
+``disturbance = "voltage"``.  Then the integrator was fixed to take the left limit at a
+break (a stage at a segment's end is evaluated one ulp before it): the fix removed rejected
+steps at the step disturbances and moved the ISEs by at most 4.1e-6 relative, towards the
+reference engine at rtol 1e-11 (see ``test_fix_moved_the_numbers_towards_the_reference``).
+``tests/data/crane_pins.json`` (``tests/data/make_crane_pins.py``) pins today's numbers:
+ISEs to 1e-9 relative, ``n_rhs`` exactly; ``test_today_within_the_fix_of_the_first_release``
+bounds the distance between the two files.
 """
 
 import json
@@ -18,9 +23,11 @@ from dobadrc.experiments.crane import CraneScenario, simulate_crane
 from dobadrc.experiments.crane.reproduce import crane_sweep
 from dobadrc.simulation import SweepPoint, grid_points
 
-PINS = json.loads(
-    (pathlib.Path(__file__).parents[2] / "data" / "crane_pins_pre_redesign.json").read_text()
-)
+DATA = pathlib.Path(__file__).parents[2] / "data"
+OLD = json.loads((DATA / "crane_pins_pre_redesign.json").read_text())
+PINS = json.loads((DATA / "crane_pins.json").read_text())
+#: measured: the left-limit fix moved the first release's ISEs by at most 4.06e-6
+FIX_REL = 5e-6
 SCHEMES = ("roeso_adrc", "dob_adrc")
 
 
@@ -106,3 +113,43 @@ def test_sampled_study_and_instability_onsets_unchanged():
         for s, ts in per.items():
             got = st["first_unstable"][m][s]
             assert (got is None and ts is None) or got == pytest.approx(ts, rel=1e-6)
+
+
+def _ise_pairs(new, old):
+    for key, pin in old["runs"].items():
+        yield key, pin, new["runs"][key]
+    for part in ("sweep_voltage", "sweep_force", "monte_carlo_seed3_n8"):
+        for k, (a, b) in enumerate(zip(old[part], new[part], strict=True)):
+            yield f"{part}[{k}]", a, b
+    for k, (a, b) in enumerate(
+        zip(old["sampled_study"]["rows"], new["sampled_study"]["rows"], strict=True)
+    ):
+        yield f"sampled_study[{k}]", a, b
+
+
+def test_today_within_the_fix_of_the_first_release():
+    n = 0
+    for where, a, b in _ise_pairs(PINS, OLD):
+        assert a["stable"] == b["stable"] and _kind(a["status"]) == _kind(b["status"]), where
+        if _kind(a["status"]) != "completed":
+            continue
+        for k in ("ISE_y1", "ISE_y2"):
+            assert b[k] == pytest.approx(a[k], rel=FIX_REL), (where, k)
+            n += 1
+    assert n > 200
+    for m, per in OLD["sampled_study"]["first_unstable"].items():
+        for s, ts in per.items():
+            got = PINS["sampled_study"]["first_unstable"][m][s]
+            assert (got is None and ts is None) or got == pytest.approx(ts, rel=1e-6)
+
+
+def test_fix_moved_the_numbers_towards_the_reference():
+    # the run the fix changed most: the default scenario with ROESO-ADRC, whose force step at
+    # t = 5 s is a break (tight reference: scipy DOP853 at rtol = atol = 1e-10)
+    key = "force/roeso_adrc"
+    sc = _scenario(PINS["runs"][key])
+    ref = simulate_crane(sc, "roeso_adrc", "reference", record=False, rtol=1e-10, atol=1e-10)
+    old = OLD["runs"][key]["ISE_y1"] / ref.ISE("y1") - 1.0
+    new = PINS["runs"][key]["ISE_y1"] / ref.ISE("y1") - 1.0
+    assert abs(old) > 3e-6  # measured 4.02e-6
+    assert abs(new) < 2e-7  # measured 4.6e-8
