@@ -45,6 +45,11 @@ def test_builtin_plant_config_runs(tmp_path, capsys):
         (('kind = "pendulum"', 'kind = "python"\nfile = "nope.py"\nrhs = "f"\noutput = "h"'),
          "plant.file"),
         (("order = 2", "order = 2\nsample_time = 0.01\nlimit = -1.0"), "channel[0].limit"),
+        (("eps = 0.25", "eps = 0.25\nwc = 3.0\nwo = 9.0"), "not both"),
+        (("wn = 4.0\nzeta = 1.0\neps = 0.25", "wc = 3.0"), "channel[0].wo: missing"),
+        (("wn = 4.0\nzeta = 1.0\neps = 0.25", 'wc = 3.0\nwo = 0.0\nscheme = "leso_adrc"'),
+         "channel[0].wo"),
+        (("order = 2", 'order = 2\nscheme = "mpc"'), "channel[0]"),
     ],
 )  # fmt: skip
 def test_bad_config_one_line_exit_2_nothing_written(tmp_path, capsys, edit, field):
@@ -74,3 +79,20 @@ def test_user_function_with_wrong_shape(tmp_path, capsys):
     assert main(["run", str(cfg), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
     assert "plant.rhs" in err and "shape" in err and not (tmp_path / "o").exists()
+
+
+def test_leso_with_gao_bandwidths_runs_the_design_it_names(tmp_path):
+    import json
+
+    from dobadrc import LESOADRC, Channel, Constant, LESOTuning, Scenario, pendulum, simulate
+
+    cfg = tmp_path / "c.toml"
+    cfg.write_text(GOOD.replace("wn = 4.0\nzeta = 1.0\neps = 0.25",
+                                'wc = 3.0\nwo = 12.0\nscheme = "leso_adrc"'))  # fmt: skip
+    assert main(["run", str(cfg), "--out", str(tmp_path / "o")]) == 0
+    got = json.loads((tmp_path / "o" / "summary.json").read_text())
+    # the same loop built in Python from the documented meaning of wc, wo
+    c = LESOADRC(2, 4.0, LESOTuning.from_bandwidths(2, 3.0, 12.0))
+    ref = simulate(Scenario(pendulum(), [Channel(0, 0, controller=c, reference=Constant(0.2))],
+                            t_final=2.0))  # fmt: skip
+    assert got["channels"]["th"]["ISE"] == pytest.approx(ref.ISE(0), rel=1e-12)

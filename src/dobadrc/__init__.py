@@ -3,9 +3,25 @@
 The flat public API (harold / python-control style)::
 
     from dobadrc import Plant, Channel, Scenario, DOBADRC, tuning_from_bandwidth, simulate
+
+The schemes: :class:`ROESOADRC` (paper eq 3, 7, 10), :class:`DOBADRC` (eq 13-15, Fig. 1),
+their disturbance observer :class:`DisturbanceObserver` (eq 11-12), and the baselines
+:class:`LESOADRC` (full-order linear ADRC) and :class:`PID`; :func:`design_from_paper` builds
+any of them from the paper's ``(wn, zeta, eps)`` at matched bandwidth.
 """
 
-from .design import DOBADRC, ROESOADRC, DisturbanceObserver, Tuning, tuning_from_bandwidth
+from .design import (
+    DOBADRC,
+    LESOADRC,
+    PID,
+    ROESOADRC,
+    DisturbanceObserver,
+    LESOTuning,
+    Tuning,
+    design_from_bandwidths,
+    design_from_paper,
+    tuning_from_bandwidth,
+)
 from .design.discrete import DiscreteController
 from .disturbances import Sine, SpecWaveform, Step, Tabulated
 from .plants import Plant, chain, crane_plant, dc_motor, pendulum, two_mass
@@ -23,7 +39,7 @@ from .simulation import (
 )
 from .simulation.config import load_config
 
-__version__ = "0.2.0"
+__version__ = "0.3.0"
 
 __all__ = [
     "Channel",
@@ -32,6 +48,9 @@ __all__ = [
     "DiscreteController",
     "DisturbanceObserver",
     "FunctionReference",
+    "LESOADRC",
+    "LESOTuning",
+    "PID",
     "Plant",
     "ROESOADRC",
     "RestToRest",
@@ -47,6 +66,8 @@ __all__ = [
     "chain",
     "crane_plant",
     "dc_motor",
+    "design_from_bandwidths",
+    "design_from_paper",
     "grid_points",
     "load_config",
     "monte_carlo_points",

@@ -192,7 +192,7 @@ def test_order_mismatch_and_bad_scheme():
     with pytest.raises(ValueError, match="tuning has order 2"):
         ROESOADRC(3, 1.0, t)
     with pytest.raises(ValueError, match="scheme must be one of"):
-        make_controller("pid", 2, 1.0, t)
+        make_controller("lqr", 2, 1.0, t)
     with pytest.raises(ValueError, match="inner_observer_input"):
         DOBADRC(2, 1.0, t, inner_observer_input="x")
     with pytest.raises(ValueError, match="tuning must be"):

@@ -17,7 +17,8 @@ import math
 
 import numpy as np
 
-from ..design.discrete import DiscreteSystem, chain_zoh, discretize_controller
+from ..design.direct import discretize_controller
+from ..design.discrete import DiscreteSystem, chain_zoh
 
 __all__ = ["max_stable_sample_time", "sampled_e_xi", "sampled_loop", "spectral_radius"]
 
@@ -79,8 +80,7 @@ def max_stable_sample_time(
         ``max_stable_sample_time`` [s] (or ``inf``), ``first_unstable_scanned``,
         ``spectral_radius_below`` / ``_above`` (just below / above the limit), scan range.
     """
-    t = controller.tuning
-    radii = np.abs(np.concatenate([np.roots(t.p_o), np.roots(t.p_c)]))
+    radii = np.abs(np.roots(controller.closed_loop_polynomial()))  # the design poles
     lo = ts_min or 1e-4 / radii.max()
     hi = ts_max or 100.0 / radii.min()
     grid = np.logspace(np.log10(lo), np.log10(hi), int(points_per_decade * np.log10(hi / lo)) + 2)

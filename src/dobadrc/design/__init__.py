@@ -1,20 +1,18 @@
-"""Controller design: tuning polynomials, ROESO-ADRC, the disturbance observer and DOB+ADRC.
+"""Controller design: tuning polynomials, ROESO-ADRC, the disturbance observer, DOB+ADRC and
+the baselines (LESO-ADRC, PID).
 
 Nothing here knows about plants or simulation: every design is a named linear system with
 inputs ``(e, u_applied)``.
 """
 
-from .discrete import (
-    DISCRETIZATIONS,
-    DiscreteController,
-    DiscreteSystem,
-    chain_zoh,
-    direct_design,
-    discretize,
-    discretize_controller,
-)
+import numpy as np
+
+from .direct import direct_design, discretize_controller
+from .discrete import DISCRETIZATIONS, DiscreteController, DiscreteSystem, chain_zoh, discretize
 from .dob import DOBADRC, DisturbanceObserver, compose_dob_adrc
+from .leso import LESOADRC, LESOTuning
 from .linear import LinearSystem, Polynomial
+from .pid import PID
 from .polynomials import (
     Tuning,
     bandwidth_polynomial,
@@ -24,21 +22,62 @@ from .polynomials import (
 )
 from .roeso import ROESOADRC, ReducedOrderESO, roeso_matrices
 
-SCHEMES = {"roeso_adrc": ROESOADRC, "dob_adrc": DOBADRC}
+#: Every controller by scheme name; each class has ``from_paper(n, beta, wn, zeta, eps, eps_on)``.
+SCHEMES = {"roeso_adrc": ROESOADRC, "dob_adrc": DOBADRC, "leso_adrc": LESOADRC, "pid": PID}
 
 
-def make_controller(scheme: str, n: int, beta: float, tuning: Tuning):
-    """Build a controller by scheme name (``"roeso_adrc"`` or ``"dob_adrc"``)."""
+def _scheme_class(scheme: str):
     try:
-        cls = SCHEMES[scheme]
-    except KeyError:
+        return SCHEMES[scheme]
+    except (KeyError, TypeError):
         raise ValueError(f"scheme must be one of {', '.join(SCHEMES)} (got {scheme!r})") from None
+
+
+def make_controller(scheme: str, n: int, beta: float, tuning):
+    """Build a controller by scheme name.
+
+    ``tuning`` is a :class:`Tuning` (ROESO-ADRC, DOB+ADRC; for ``"pid"`` the poles of
+    ``p_o p_c`` are placed, :meth:`PID.from_tuning`) or a :class:`LESOTuning` (LESO-ADRC).
+    """
+    cls = _scheme_class(scheme)
+    if cls is PID:
+        return PID.from_tuning(n, beta, tuning)
     return cls(n, beta, tuning)
+
+
+def design_from_paper(scheme: str, n, beta, wn, zeta, eps, eps_on: str = "observer"):
+    """Any scheme from the paper's ``(wn, zeta, eps)`` at matched bandwidth.
+
+    Every scheme gets controller poles from ``q(s; wn)`` and observer poles from
+    ``q(s; wn/eps)`` (eq 16-17): ROESO-ADRC and DOB+ADRC as in the paper, LESO-ADRC with a
+    degree-(n+1) observer at the same bandwidth, PID (n = 1, 2) placing the poles of
+    ``p_o p_c`` (the ROESO-ADRC loop).
+    """
+    return _scheme_class(scheme).from_paper(n, beta, wn, zeta, eps, eps_on)
+
+
+def design_from_bandwidths(scheme: str, n, beta, wc, wo):
+    """Any scheme from Gao's two bandwidths: controller poles at ``-wc``, observer poles at
+    ``-wo`` (all of them: n for the ROESO and the DO, n + 1 for the LESO).
+
+    For ``"pid"`` (n = 1, 2) the poles of ``(s + wo)^n (s + wc)^n`` are placed.
+    """
+    cls = _scheme_class(scheme)
+    if cls is LESOADRC:
+        return LESOADRC(n, beta, LESOTuning.from_bandwidths(n, wc, wo))
+    t = LESOTuning.from_bandwidths(n, wc, wo)  # validates n, wc, wo with their names
+    tuning = Tuning(np.poly(np.full(t.n, -float(wo))), t.p_c)
+    return make_controller(scheme, t.n, beta, tuning)
 
 
 __all__ = [
     "DISCRETIZATIONS",
     "DOBADRC",
+    "LESOADRC",
+    "LESOTuning",
+    "PID",
+    "design_from_bandwidths",
+    "design_from_paper",
     "DiscreteController",
     "DiscreteSystem",
     "chain_zoh",

@@ -144,6 +144,10 @@ class DOBADRC(_ChannelDesign):
         self.do = DisturbanceObserver(n, beta, tuning)
         self.inner = ROESOADRC(n, beta, tuning)
 
+    def __repr__(self) -> str:
+        base = super().__repr__()[:-1]
+        return f"{base}, inner_observer_input={self.inner_observer_input!r})"
+
     def with_beta(self, beta: float) -> DOBADRC:
         """The same design (wiring included) for another input gain ``beta``."""
         return DOBADRC(self.n, beta, self.tuning, self.inner_observer_input)

@@ -124,8 +124,28 @@ def bandwidth_polynomial(n: int, w: float, zeta: float) -> np.ndarray:
     return c
 
 
-@dataclass(frozen=True)
-class Tuning:
+class PolynomialPair:
+    """Value semantics of a frozen pair ``(p_o, p_c)``: read-only arrays, equality and hash by
+    coefficients (so a tuning is shared safely and serves as a cache key)."""
+
+    def _store(self, p_o: np.ndarray, p_c: np.ndarray) -> None:
+        for name, arr in (("p_o", p_o), ("p_c", p_c)):
+            arr.flags.writeable = False
+            object.__setattr__(self, name, arr)
+
+    def __eq__(self, other) -> bool:
+        return (
+            type(other) is type(self)
+            and np.array_equal(self.p_o, other.p_o)
+            and np.array_equal(self.p_c, other.p_c)
+        )
+
+    def __hash__(self) -> int:
+        return hash((type(self).__name__, tuple(self.p_o), tuple(self.p_c)))
+
+
+@dataclass(frozen=True, eq=False)
+class Tuning(PolynomialPair):
     """Observer and controller polynomials of one channel.
 
     Attributes
@@ -142,11 +162,7 @@ class Tuning:
 
     def __post_init__(self):
         p_o = hurwitz_polynomial(self.p_o, "p_o")
-        p_c = hurwitz_polynomial(self.p_c, "p_c", order=p_o.size - 1)
-        p_o.flags.writeable = False  # a Tuning is a value: shared safely (and cached)
-        p_c.flags.writeable = False
-        object.__setattr__(self, "p_o", p_o)
-        object.__setattr__(self, "p_c", p_c)
+        self._store(p_o, hurwitz_polynomial(self.p_c, "p_c", order=p_o.size - 1))
 
     @property
     def n(self) -> int:

@@ -32,7 +32,7 @@ import numpy as np
 
 from .._validation import check_nonzero, check_order
 from .linear import LinearSystem, Polynomial
-from .polynomials import Tuning
+from .polynomials import Tuning, tuning_from_bandwidth
 
 __all__ = ["ReducedOrderESO", "ROESOADRC", "roeso_matrices"]
 
@@ -83,6 +83,24 @@ class _ChannelDesign:
     def with_beta(self, beta: float):
         """The same design for another input gain ``beta`` (eq 35's scaled controllers)."""
         return type(self)(self.n, beta, self.tuning)
+
+    @classmethod
+    def from_paper(cls, n, beta, wn, zeta, eps, eps_on="observer"):
+        """Built from the paper's ``(wn, zeta, eps)`` (eq 16-17, :func:`tuning_from_bandwidth`)."""
+        return cls(n, beta, tuning_from_bandwidth(n, wn, zeta, eps, eps_on))
+
+    def __repr__(self) -> str:
+        return (
+            f"{type(self).__name__}(n={self.n}, beta={self.beta:g}, "
+            f"p_o={np.round(self.tuning.p_o, 6)}, p_c={np.round(self.tuning.p_c, 6)})"
+        )
+
+    def e_to_u(self) -> Polynomial:
+        """``u = H(s) e`` with ``u_applied = u`` (the loop's sign): ``H = -C / beta``, monic
+        denominator (schemes with a classical form ``C``, eq 10)."""
+        c = self.C()
+        lead = c.den[0]
+        return Polynomial(-c.num / (self.beta * lead), c.den / lead)
 
     # --- polynomials -------------------------------------------------------------------------
     @property

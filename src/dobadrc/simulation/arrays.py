@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..design.discrete import discretize_controller
+from ..design.direct import discretize_controller
 
 __all__ = ["Batch", "Run", "RunSetup", "Shared", "build", "stack"]
 

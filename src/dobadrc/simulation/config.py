@@ -14,6 +14,8 @@ Contract (names kept, more may be added)::
     [[channel]]
     name = "theta"; output = 0; input = 0; order = 2; scheme = "dob_adrc"
     beta = 20.0; wn = 6.0; zeta = 1.0; eps = 0.2; eps_on = "observer"
+    # or Gao's bandwidths instead of wn/zeta/eps: wc = 6.0; wo = 30.0 (rad/s)
+    # schemes: "roeso_adrc", "dob_adrc", "leso_adrc", "pid" (n <= 2)
     feedforward = true; beta_scale = 1.0
     # sampled: sample_time, discretization, limit, rate_limit, delay, observer_input
     [channel.reference]
@@ -46,7 +48,7 @@ __all__ = ["load_config", "scenario_from_config"]
 
 _TOP = {"t_final", "plant", "channel", "disturbance", "solver", "name"}
 _CHANNEL = {
-    "name", "output", "input", "order", "scheme", "beta", "wn", "zeta", "eps", "eps_on",
+    "name", "output", "input", "order", "scheme", "beta", "wn", "zeta", "eps", "eps_on", "wc", "wo",
     "feedforward", "beta_scale", "reference", "sample_time", "discretization", "limit",
     "rate_limit", "delay", "observer_input",
 }  # fmt: skip
@@ -230,11 +232,24 @@ def _channel(d, k):
         if key not in d:
             raise _err(f"{f}.order", "missing")
         kw["order"] = _index(d["order"], f"{f}.order")
-    for key in ("beta", "wn", "zeta", "eps"):
+    if "beta" not in d:
+        raise _err(f"{f}.beta", "missing")
+    kw["beta"] = _number(d["beta"], f"{f}.beta")
+    gao = "wc" in d or "wo" in d
+    if gao and any(k in d for k in ("wn", "zeta", "eps")):
+        raise _err(f, "give wn, zeta, eps or wc, wo (not both)")
+    for key in ("wc", "wo") if gao else ("wn", "zeta", "eps"):
         if key not in d:
             raise _err(f"{f}.{key}", "missing")
-    kw["beta"] = _number(d["beta"], f"{f}.beta")
-    kw["tuning"] = tuple(_number(d[k], f"{f}.{k}", positive=True) for k in ("wn", "zeta", "eps"))
+    if gao:
+        bw = (
+            _number(d["wc"], f"{f}.wc", positive=True),
+            _number(d["wo"], f"{f}.wo", positive=True),
+        )
+    else:
+        kw["tuning"] = tuple(
+            _number(d[k], f"{f}.{k}", positive=True) for k in ("wn", "zeta", "eps")
+        )
     if "reference" in d:
         kw["reference"] = _reference(d["reference"], f"{f}.reference")
     for key in ("scheme", "eps_on", "discretization", "observer_input", "name"):
@@ -261,6 +276,13 @@ def _channel(d, k):
             else _number(v, f"{f}.limit", positive=True)
         )
     try:
+        if gao:
+            from ..design import design_from_bandwidths
+
+            kw["controller"] = design_from_bandwidths(
+                kw["scheme"], kw["order"], kw.pop("beta"), *bw
+            )
+            kw.pop("scheme")
         return Channel(**kw)
     except ValueError as exc:
         raise _err(f, str(exc).removeprefix("channel ")) from None

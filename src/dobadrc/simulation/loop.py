@@ -20,7 +20,14 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..design import DISCRETIZATIONS, SCHEMES, Tuning, make_controller, tuning_from_bandwidth
+from ..design import (
+    DISCRETIZATIONS,
+    SCHEMES,
+    LESOTuning,
+    Tuning,
+    design_from_paper,
+    make_controller,
+)
 from ..references import Constant, FunctionReference, RestToRest
 
 __all__ = ["Channel", "Scenario", "SolverSettings"]
@@ -52,16 +59,11 @@ class SolverSettings:
             raise ValueError(f"solver norm_size must be an integer >= 1 (got {self.norm_size!r})")
 
 
-@functools.lru_cache(maxsize=512)
-def _tuning(n, tuning_key, eps_on):
-    if isinstance(tuning_key, Tuning):
-        return tuning_key
-    return tuning_from_bandwidth(n, *tuning_key, eps_on)
-
-
 @functools.lru_cache(maxsize=4096)
 def _designed(scheme, n, beta, tuning_key, eps_on):
-    return make_controller(scheme, n, beta, _tuning(n, tuning_key, eps_on))
+    if isinstance(tuning_key, tuple):  # the paper's (wn, zeta, eps), at matched bandwidth
+        return design_from_paper(scheme, n, beta, *tuning_key, eps_on)
+    return make_controller(scheme, n, beta, tuning_key)
 
 
 @dataclass(frozen=True)
@@ -138,10 +140,20 @@ class Channel:
             if self.beta is None or not math.isfinite(self.beta) or self.beta == 0:
                 raise ValueError(f"channel beta must be a finite nonzero number ({self.beta!r})")
             if self.tuning is None:
-                raise ValueError("channel tuning: give a Tuning or (wn, zeta, eps)")
-            if not isinstance(self.tuning, Tuning):
-                object.__setattr__(self, "tuning", tuple(float(v) for v in self.tuning))
-            _tuning(int(self.order), self.tuning, self.eps_on)  # validates it against n
+                raise ValueError("channel tuning: give a Tuning, a LESOTuning or (wn, zeta, eps)")
+            if not isinstance(self.tuning, (Tuning, LESOTuning)):
+                try:
+                    key = tuple(float(v) for v in self.tuning)
+                except (TypeError, ValueError):
+                    raise ValueError(
+                        f"channel tuning must be a Tuning, a LESOTuning or (wn, zeta, eps) "
+                        f"(got {self.tuning!r})"
+                    ) from None
+                if len(key) != 3:
+                    raise ValueError(f"channel tuning (wn, zeta, eps) needs 3 numbers ({key!r})")
+                object.__setattr__(self, "tuning", key)
+            # validates the tuning against n and the scheme
+            _designed(self.scheme, int(self.order), float(self.beta), self.tuning, self.eps_on)
         if not isinstance(self.reference, (RestToRest, Constant, FunctionReference)):
             raise ValueError("channel reference must be RestToRest, Constant or FunctionReference")
         if self.eps_on not in ("observer", "controller"):

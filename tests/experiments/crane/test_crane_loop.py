@@ -226,6 +226,9 @@ def test_bad_engine_and_scheme():
     with pytest.raises(ValueError, match="engine"):
         simulate(Scenario(), "dob_adrc", engine="gpu")
     with pytest.raises(ValueError, match="scheme"):
+        simulate(Scenario(), "lqr")
+    # a PID exists for the crane's n = 2 loop only; its n = 4 loop is refused with the reason
+    with pytest.raises(ValueError, match="n = 1 or 2 only"):
         simulate(Scenario(), "pid")
 
 
