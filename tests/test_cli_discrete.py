@@ -200,7 +200,7 @@ def test_sweep_sampled(tmp_path):
             "--eps",
             "0.5",
             "--scheme",
-            "pid",
+            "lqr",
             "--discretization",
             "zoh",
             "--max-stable-ts",

@@ -70,7 +70,8 @@ def test_monte_carlo(tmp_path):
 @pytest.mark.parametrize(
     "argv",
     [
-        ["sweep", "--scheme", "pid"],
+        ["sweep", "--scheme", "lqr"],
+        ["sweep", "--scheme", "pid"],  # the crane's y2 loop has n = 4
         ["sweep", "--beta-scales", "1:2"],
         ["sweep", "--beta-scales", "-1"],
         ["sweep", "--param", "mass=1:2:2"],
@@ -82,7 +83,9 @@ def test_monte_carlo(tmp_path):
         ["sweep", "--out", "/proc/none/x"],
     ],
 )
-def test_errors(argv, capsys):
+def test_errors(argv, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # the default --out is ./sweep_out
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert not list(tmp_path.iterdir())  # refused before anything is written

@@ -32,6 +32,14 @@ def add_bode(sub):
     p.add_argument(
         "--discretization", choices=("zoh", "tustin", "euler", "direct"), default="tustin"
     )
+    p.add_argument(
+        "--scheme",
+        choices=("leso_adrc",),
+        help="add a baseline's e/xi column (leso_adrc: e_xi_leso_dB, tuned by --wc/--wo or, "
+        "without them, by --wn/--zeta/--eps at matched bandwidth)",
+    )
+    p.add_argument("--wc", type=float, help="baseline controller bandwidth [rad/s]")
+    p.add_argument("--wo", type=float, help="baseline observer bandwidth [rad/s]")
     p.set_defaults(func=_run_bode)
 
 
@@ -43,7 +51,9 @@ def add_discrete(sub):
     p.add_argument("--zeta", type=float, required=True)
     p.add_argument("--eps", type=float, required=True)
     p.add_argument("--eps-on", choices=("observer", "controller"), default="observer")
-    p.add_argument("--scheme", choices=("roeso_adrc", "dob_adrc"), required=True)
+    p.add_argument(
+        "--scheme", choices=("roeso_adrc", "dob_adrc", "leso_adrc", "pid"), required=True
+    )
     p.add_argument("--discretization", choices=("zoh", "tustin", "euler", "direct"), required=True)
     p.add_argument("--beta", type=float, default=1.0, help="input gain (default 1)")
     p.add_argument(
@@ -60,12 +70,13 @@ def _run_discrete(args):
     import math
 
     from ..analysis import max_stable_sample_time
-    from ..design import make_controller, tuning_from_bandwidth
+    from ..design import design_from_paper
 
     if not args.max_stable_ts:
         raise UsageError("nothing to do: give --max-stable-ts")
-    t = tuning_from_bandwidth(args.order, args.wn, args.zeta, args.eps, args.eps_on)
-    c = make_controller(args.scheme, args.order, args.beta, t)
+    c = design_from_paper(
+        args.scheme, args.order, args.beta, args.wn, args.zeta, args.eps, args.eps_on
+    )
     r = max_stable_sample_time(c, args.discretization)
     ts = r["max_stable_sample_time"]
     if args.json:
@@ -101,6 +112,23 @@ def _run_discrete(args):
     return 0
 
 
+def _bode_baseline(args):
+    """The LESO-ADRC of ``--scheme leso_adrc`` (``None`` without ``--scheme``)."""
+    from ..design import design_from_bandwidths, design_from_paper
+
+    if args.scheme is None:
+        if args.wc is not None or args.wo is not None:
+            raise UsageError("--wc/--wo tune the baseline of --scheme leso_adrc; give --scheme")
+        return None
+    if (args.wc is None) != (args.wo is None):
+        raise UsageError("--wc and --wo go together")
+    if args.wc is not None:
+        return design_from_bandwidths(args.scheme, args.order, 1.0, args.wc, args.wo)
+    return design_from_paper(
+        args.scheme, args.order, 1.0, args.wn, args.zeta, args.eps, args.eps_on
+    )
+
+
 BODE_COLUMNS = (
     "omega_rad_s",
     "L_dB",
@@ -132,21 +160,25 @@ def _run_bode(args):
         title=f"n={args.order}, wn={args.wn:g}, zeta={args.zeta:g}, eps={args.eps:g} "
         f"on {args.eps_on}",
     )
+    baseline = _bode_baseline(args)
+    if baseline is not None:
+        fr.responses["e_xi_leso"] = baseline.e_xi()(1j * omega)
     table = np.column_stack([omega] + [fr.magnitude_db(name) for name in fr.names])
-    columns = BODE_COLUMNS
+    columns = BODE_COLUMNS + (("e_xi_leso_dB",) if baseline is not None else ())
     if args.sample_time is not None:
         from ..analysis.sampled import sampled_e_xi
 
         extra = []
-        for scheme in ("roeso_adrc", "dob_adrc"):
-            h = sampled_e_xi(
-                scheme, args.order, tuning, args.sample_time, args.discretization, omega
-            )
-            name = f"e_xi_{scheme.replace('_adrc', '').replace('dob', 'dobadrc')}_sampled"
+        runs = [("roeso_adrc", tuning, "roeso"), ("dob_adrc", tuning, "dobadrc")]
+        if baseline is not None:
+            runs.append(("leso_adrc", baseline.tuning, "leso"))
+        for scheme, tun, label in runs:
+            h = sampled_e_xi(scheme, args.order, tun, args.sample_time, args.discretization, omega)
+            name = f"e_xi_{label}_sampled"
             fr.responses[name] = h
             extra.append(fr.magnitude_db(name))
+            columns = columns + (f"{name}_dB",)
         table = np.column_stack([table] + extra)
-        columns = BODE_COLUMNS + ("e_xi_roeso_sampled_dB", "e_xi_dobadrc_sampled_dB")
     if args.csv:
         write_text(args.csv, csv_text(columns, table))
     if args.png:
@@ -154,8 +186,10 @@ def _run_bode(args):
         save_figure(fig, args.png)
     if not args.csv and not args.png:
         head = ["omega[rad/s]", "L", "1-L", "L(1-L)", "(1-L)^2", "e/xi ROESO", "e/xi DOB"]
+        head += [c.removesuffix("_dB") for c in columns[len(head) :]]
         print("magnitudes in dB; " + fr.title)
-        print("".join(f"{h:>13s}" for h in head))
+        widths = [max(13, len(h) + 2) for h in head]
+        print("".join(f"{h:>{w}s}" for h, w in zip(head, widths, strict=True)))
         for row in table:
-            print("".join(f"{v:13.5g}" for v in row))
+            print("".join(f"{v:{w}.5g}" for v, w in zip(row, widths, strict=True)))
     return 0

@@ -11,19 +11,33 @@ import sys
 
 from .analysis import add_bode, add_discrete
 from .common import Parser, UsageError
+from .compare import add_compare
 from .crane import add_crane
+from .design import add_design
 from .reproduce import add_reproduce
 from .run import add_run
 from .sweep import add_sweep
 
 __all__ = ["build_parser", "main"]
 
-_COMMANDS = [add_bode, add_discrete, add_crane, add_reproduce, add_sweep, add_run]
+_COMMANDS = [
+    add_design,
+    add_bode,
+    add_discrete,
+    add_crane,
+    add_reproduce,
+    add_sweep,
+    add_run,
+    add_compare,
+]
 
 
 def build_parser() -> Parser:
     """The full argument parser (one sub-parser per command)."""
+    from .. import __version__
+
     parser = Parser(prog="dobadrc", description="DOB+ADRC design, analysis and simulation")
+    parser.add_argument("--version", action="version", version=f"dobadrc {__version__}")
     sub = parser.add_subparsers(dest="command", parser_class=Parser, required=True)
     for add in _COMMANDS:
         add(sub)

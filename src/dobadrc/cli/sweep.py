@@ -82,6 +82,11 @@ def _run_sweep(args):
     plant = scenario.plant
     for name in params:
         plant.param_index(name)
+    for s in schemes:  # every scheme must exist for this plant's channels, before any output
+        try:
+            scenario.with_channels(scheme=s, controller=None)
+        except ValueError as exc:
+            raise UsageError(f"--scheme {s}: {exc}") from None
     if args.monte_carlo is not None:
         if params:
             raise UsageError("--param and --monte-carlo cannot be combined")

@@ -161,14 +161,16 @@ def point_scenario(scenario, point: SweepPoint):
     return sc
 
 
-def _csv_line(row, columns) -> str:
+def csv_line(row, columns) -> str:
+    """One CSV line of ``row``'s ``columns``: booleans as true/false, floats exactly (shortest
+    repr of the double, also for numpy scalars), other values as text without commas."""
     out = []
     for c in columns:
         v = row.get(c, "")
-        if isinstance(v, bool):
+        if isinstance(v, (bool, np.bool_)):
             out.append("true" if v else "false")
-        elif isinstance(v, float):
-            out.append(repr(v))
+        elif isinstance(v, (float, np.floating)):
+            out.append(repr(float(v)))
         else:
             out.append(str(v).replace(",", ";"))
     return ",".join(out)
@@ -248,7 +250,7 @@ def run_sweep(
                 new = [_row(p, r, param_names, extra) for p, r in zip(part, results, strict=True)]
                 rows += new
                 if fh:
-                    fh.write("".join(_csv_line(r, columns) + "\n" for r in new))
+                    fh.write("".join(csv_line(r, columns) + "\n" for r in new))
                     fh.flush()
                 bar.update(len(part))
         else:
@@ -257,7 +259,7 @@ def run_sweep(
                 row = _row(p, res, param_names, extra)
                 rows.append(row)
                 if fh:
-                    fh.write(_csv_line(row, columns) + "\n")
+                    fh.write(csv_line(row, columns) + "\n")
                     fh.flush()
                 bar.update(1)
     finally:

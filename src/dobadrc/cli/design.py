@@ -1,0 +1,90 @@
+"""``dobadrc design``: one controller's classical form, closed loop and realisation."""
+
+from __future__ import annotations
+
+from .._json import json_safe
+from .common import UsageError
+
+__all__ = ["add_design", "add_tuning_options", "controller_from_args"]
+
+SCHEME_CHOICES = ("roeso_adrc", "dob_adrc", "leso_adrc", "pid")
+
+
+def add_tuning_options(p, paper_required: bool = False) -> None:
+    """The tuning flags shared by ``design`` and the analysis commands."""
+    need = " (required)" if paper_required else ""
+    p.add_argument("--wn", type=float, help=f"natural frequency [rad/s], > 0{need}")
+    p.add_argument("--zeta", type=float, help=f"damping ratio, > 0{need}")
+    p.add_argument("--eps", type=float, help=f"separation factor in (0, 1){need}")
+    p.add_argument(
+        "--eps-on",
+        choices=("observer", "controller"),
+        default="observer",
+        help="which polynomial gets the fast poles wn/eps (default: %(default)s)",
+    )
+    p.add_argument("--wc", type=float, help="controller bandwidth [rad/s] (Gao): poles at -wc")
+    p.add_argument("--wo", type=float, help="observer bandwidth [rad/s] (Gao): poles at -wo")
+
+
+def add_design(sub):
+    """Register the ``design`` command on the sub-parsers ``sub``."""
+    p = sub.add_parser(
+        "design",
+        help="a controller's classical form, closed loop and state space",
+        description="Design one controller and print its transfer function e -> u (the sign "
+        "the loop applies, u_applied = u), its closed-loop polynomial on the nominal chain "
+        "e^(n) = beta u + xi, and its state space (inputs e, u_applied). Tune with the "
+        "paper's --wn/--zeta/--eps, Gao's --wc/--wo, or (pid) --kp/--ki/--kd/--tf.",
+    )
+    p.add_argument("--scheme", choices=SCHEME_CHOICES, required=True)
+    p.add_argument("--order", type=int, required=True, help="plant order n >= 1")
+    p.add_argument("--beta", type=float, required=True, help="input gain of e^(n) = beta u + xi")
+    add_tuning_options(p)
+    for k, h in (("kp", "proportional"), ("ki", "integral"), ("kd", "derivative")):
+        p.add_argument(f"--{k}", type=float, help=f"pid: {h} gain (direct tuning)")
+    p.add_argument("--tf", type=float, help="pid: derivative filter time constant [s]")
+    p.add_argument("--json", action="store_true", help="print a JSON object")
+    p.set_defaults(func=_run_design)
+
+
+def controller_from_args(args, scheme: str | None = None):
+    """The controller the tuning flags describe (one line and exit 2 when they do not)."""
+    from ..design import PID, design_from_bandwidths, design_from_paper
+
+    scheme = scheme or args.scheme
+    paper = [args.wn, args.zeta, args.eps]
+    gao = [args.wc, args.wo]
+    direct = [getattr(args, k, None) for k in ("kp", "ki", "kd", "tf")]
+    has_paper = any(v is not None for v in paper)
+    has_gao = any(v is not None for v in gao)
+    has_direct = any(v is not None for v in direct)
+    if has_direct and scheme != "pid":
+        raise UsageError("--kp/--ki/--kd/--tf tune a pid only")
+    if has_paper + has_gao + has_direct > 1:
+        raise UsageError("give one tuning: --wn/--zeta/--eps, --wc/--wo, or --kp/--ki/--kd/--tf")
+    if has_direct:
+        kp, ki, kd, tf = (0.0 if v is None else v for v in direct)
+        return PID(args.order, args.beta, kp, ki, kd, tf)
+    if has_gao:
+        if None in gao:
+            raise UsageError("--wc and --wo go together")
+        return design_from_bandwidths(scheme, args.order, args.beta, args.wc, args.wo)
+    if not has_paper:
+        extra = ", --kp/--ki/--kd/--tf" if scheme == "pid" else ""
+        raise UsageError(f"{scheme} needs a tuning: --wc and --wo, or --wn, --zeta, --eps{extra}")
+    if None in paper:
+        raise UsageError("--wn, --zeta and --eps go together")
+    return design_from_paper(scheme, args.order, args.beta, *paper, args.eps_on)
+
+
+def _run_design(args):
+    import json
+
+    from ..design.describe import describe, format_description
+
+    d = describe(controller_from_args(args))
+    if args.json:
+        print(json.dumps(json_safe(d), indent=2))
+    else:
+        print(format_description(d))
+    return 0
