@@ -20,8 +20,6 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
-import tempfile
 import time
 
 import numpy as np
@@ -29,19 +27,22 @@ import numpy as np
 from ..._json import json_safe
 from ...simulation import grid_points, run_sweep
 from ...simulation.plotting import plot_channels
+from .._output import output_folder
 from .fig5 import fig5_comparison, fig5_paragraph, plot_robustness
 from .runs import SCHEME_LABELS, SCHEMES, crane_record, end_effector_error, simulate_crane
 from .scenario import CraneScenario
 
 __all__ = ["crane_sweep", "reproduce"]
 
-
-def _prepare_dir(out_dir: str) -> str:
-    try:
-        os.makedirs(out_dir, exist_ok=True)
-        return tempfile.mkdtemp(prefix=".partial-", dir=out_dir)
-    except OSError as exc:
-        raise ValueError(f"cannot write to output folder {out_dir}: {exc.strerror}") from None
+OUTPUTS = (
+    "fig2_bode.png",
+    "fig4_tracking.png",
+    "fig5_robustness.png",
+    "fig6_sampled.png",
+    "sweep.csv",
+    "report.md",
+    "summary.json",
+)
 
 
 def _savefig(fig, path):
@@ -128,8 +129,7 @@ def reproduce(
     if int(sweep_points) != sweep_points or sweep_points < 1:
         raise ValueError(f"sweep points must be an integer >= 1 (got {sweep_points!r})")
     t_start = time.perf_counter()
-    tmp = _prepare_dir(out_dir)
-    try:
+    with output_folder(out_dir, OUTPUTS) as tmp:
         nominal = {s: simulate_crane(scenario, s, engine) for s in SCHEMES}
         worst, conv = _convergence(scenario, SCHEMES, nominal)
         log(f"nominal runs done; ISE converged to {worst:.1e} relative (tolerances 100x tighter)")
@@ -213,23 +213,6 @@ def reproduce(
             fh.write(_report(summary))
         with open(os.path.join(tmp, "summary.json"), "w") as fh:
             json.dump(json_safe(summary), fh, indent=2, allow_nan=False)
-        for name in (
-            "fig2_bode.png",
-            "fig4_tracking.png",
-            "fig5_robustness.png",
-            "fig6_sampled.png",
-            "sweep.csv",
-            "report.md",
-            "summary.json",
-        ):
-            src = os.path.join(tmp, name)
-            dst = os.path.join(out_dir, name)
-            if os.path.exists(src):
-                os.replace(src, dst)
-            elif os.path.exists(dst):
-                os.remove(dst)  # a stale file from an earlier run with a sweep
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
     return summary
 
 
