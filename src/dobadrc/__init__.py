@@ -10,70 +10,61 @@ their disturbance observer :class:`DisturbanceObserver` (eq 11-12), and the base
 any of them from the paper's ``(wn, zeta, eps)`` at matched bandwidth.
 """
 
-from .design import (
-    DOBADRC,
-    LESOADRC,
-    PID,
-    ROESOADRC,
-    DisturbanceObserver,
-    LESOTuning,
-    Tuning,
-    design_from_bandwidths,
-    design_from_paper,
-    tuning_from_bandwidth,
-)
-from .design.discrete import DiscreteController
-from .disturbances import Sine, SpecWaveform, Step, Tabulated
-from .plants import Plant, chain, crane_plant, dc_motor, pendulum, two_mass
-from .references import Constant, FunctionReference, RestToRest
-from .simulation import (
-    Channel,
-    Scenario,
-    SimulationResult,
-    SolverSettings,
-    SweepPoint,
-    grid_points,
-    monte_carlo_points,
-    run_sweep,
-    simulate,
-)
-from .simulation.config import load_config
+import importlib
 
 __version__ = "0.3.0"
 
-__all__ = [
-    "Channel",
-    "Constant",
-    "DOBADRC",
-    "DiscreteController",
-    "DisturbanceObserver",
-    "FunctionReference",
-    "LESOADRC",
-    "LESOTuning",
-    "PID",
-    "Plant",
-    "ROESOADRC",
-    "RestToRest",
-    "Scenario",
-    "SimulationResult",
-    "Sine",
-    "SolverSettings",
-    "SpecWaveform",
-    "Step",
-    "SweepPoint",
-    "Tabulated",
-    "Tuning",
-    "chain",
-    "crane_plant",
-    "dc_motor",
-    "design_from_bandwidths",
-    "design_from_paper",
-    "grid_points",
-    "load_config",
-    "monte_carlo_points",
-    "pendulum",
-    "run_sweep",
-    "simulate",
-    "tuning_from_bandwidth",
-    "two_mass",
-]
+#: where each public name lives; imported on first use, so that ``import dobadrc`` (and the
+#: command line's start, which must answer Ctrl-C at once) stays light
+_WHERE = {
+    "chain": ".plants",
+    "Channel": ".simulation",
+    "Constant": ".references",
+    "crane_plant": ".plants",
+    "dc_motor": ".plants",
+    "design_from_bandwidths": ".design",
+    "design_from_paper": ".design",
+    "DiscreteController": ".design.discrete",
+    "DisturbanceObserver": ".design",
+    "DOBADRC": ".design",
+    "FunctionReference": ".references",
+    "grid_points": ".simulation",
+    "LESOADRC": ".design",
+    "LESOTuning": ".design",
+    "load_config": ".simulation.config",
+    "monte_carlo_points": ".simulation",
+    "pendulum": ".plants",
+    "PID": ".design",
+    "Plant": ".plants",
+    "RestToRest": ".references",
+    "ROESOADRC": ".design",
+    "run_sweep": ".simulation",
+    "Scenario": ".simulation",
+    "simulate": ".simulation",
+    "SimulationResult": ".simulation",
+    "Sine": ".disturbances",
+    "SolverSettings": ".simulation",
+    "SpecWaveform": ".disturbances",
+    "Step": ".disturbances",
+    "SweepPoint": ".simulation",
+    "Tabulated": ".disturbances",
+    "Tuning": ".design",
+    "tuning_from_bandwidth": ".design",
+    "two_mass": ".plants",
+}
+
+__all__ = sorted(_WHERE, key=str.lower)
+
+
+def __getattr__(name):
+    try:
+        module = _WHERE[name]
+    except KeyError:
+        raise AttributeError(f"module 'dobadrc' has no attribute {name!r}") from None
+    value = getattr(importlib.import_module(module, __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_WHERE))

@@ -1,7 +1,5 @@
 """``python -m dobadrc``: same as the ``dobadrc`` console script."""
 
-import sys
+from ._entry import run
 
-from .cli import main
-
-sys.exit(main())
+run()

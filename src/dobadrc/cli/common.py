@@ -12,8 +12,25 @@ class UsageError(Exception):
     """A user error to report in one line with exit status 2."""
 
 
+class _Help(argparse.HelpFormatter):
+    """Shows each option's default, when it has one worth saying (not None, not False)."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        d = action.default
+        if d in (None, False, argparse.SUPPRESS) or d == [] or "%(default)" in text:
+            return text
+        if action.option_strings:
+            return f"{text} (default: %(default)s)".strip()
+        return text
+
+
 class Parser(argparse.ArgumentParser):
-    """An argument parser whose errors are one line (exit 2)."""
+    """An argument parser whose errors are one line (exit 2) and whose help shows defaults."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", _Help)
+        super().__init__(*args, **kwargs)
 
     def error(self, message):  # one line, exit 2 (argparse prints usage + message)
         raise UsageError(f"{self.prog}: {message}")
@@ -49,35 +66,68 @@ def csv_text(columns, rows) -> str:
 
 
 def fmt(v) -> str:
+    """A CSV cell: text as is, booleans as true/false, numbers exactly, NaN as an empty cell
+    (a value that does not exist, such as a sampled response above Nyquist)."""
     if isinstance(v, str):
         return v
     if isinstance(v, bool):
         return "true" if v else "false"
-    return repr(float(v))
+    v = float(v)
+    return "" if v != v else repr(v)
 
 
-def write_text(path: str, text: str) -> None:
-    """Write atomically (temporary file then rename) so no half-written file is left."""
+def _umask() -> int:
+    import os
+
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def _atomic_write(path: str, write) -> None:
+    """Write ``path`` through a temporary file in its folder, then rename it into place.
+
+    ``write(tmp_path)`` produces the content.  The file gets the permissions a plain
+    ``open(path, "w")`` would (0666 less the umask); a directory or an unwritable folder is
+    refused in one line; the temporary file is removed whatever happens.
+    """
     import os
     import tempfile
 
+    if os.path.isdir(path):
+        raise UsageError(f"{path} is a directory; give a file name (e.g. {path}/out.png)")
     directory = os.path.dirname(os.path.abspath(path))
     try:
         fd, tmp = tempfile.mkstemp(dir=directory, prefix=".tmp-")
     except OSError as exc:
         raise UsageError(f"cannot write {path}: {exc.strerror}") from None
-    with os.fdopen(fd, "w") as fh:
-        fh.write(text)
-    os.replace(tmp, path)
+    os.close(fd)
+    try:
+        write(tmp)
+        os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, path)
+    except OSError as exc:
+        raise UsageError(f"cannot write {path}: {exc.strerror}") from None
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
+def write_text(path: str, text: str) -> None:
+    """Write a text file atomically (see :func:`_atomic_write`)."""
+
+    def write(tmp):
+        with open(tmp, "w") as fh:
+            fh.write(text)
+
+    _atomic_write(path, write)
 
 
 def save_figure(fig, path: str) -> None:
-    """Save a matplotlib figure as PNG (one-line error if the path is not writable)."""
+    """Save a figure as PNG to exactly ``path`` (no extension appended), atomically."""
     import matplotlib.pyplot as plt
 
     try:
-        fig.savefig(path, dpi=120)
-    except OSError as exc:
-        raise UsageError(f"cannot write {path}: {exc.strerror}") from None
+        _atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=120, format="png"))
     finally:
         plt.close(fig)

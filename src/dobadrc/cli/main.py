@@ -41,6 +41,13 @@ def build_parser() -> Parser:
     sub = parser.add_subparsers(dest="command", parser_class=Parser, required=True)
     for add in _COMMANDS:
         add(sub)
+    for name in ("reproduce", "sweep", "run", "compare"):
+        sub.choices[name].add_argument(
+            "--allow-large",
+            action="store_true",
+            help="run even when the up-front estimate exceeds the size limits (recorded "
+            "memory 2 GiB, 5e7 controller samples per run, 2e6 runs per sweep)",
+        )
     return parser
 
 
@@ -51,6 +58,11 @@ def main(argv=None) -> int:
     matplotlib.use("Agg")
     try:
         args = build_parser().parse_args(argv)
+        if getattr(args, "allow_large", False):
+            from ..simulation import allow_large
+
+            with allow_large():
+                return int(args.func(args) or 0)
         return int(args.func(args) or 0)
     except UsageError as exc:
         msg = str(exc).replace("\n", " ") or "error"
@@ -58,6 +70,8 @@ def main(argv=None) -> int:
             msg = f"dobadrc: error: {msg}"
         print(msg, file=sys.stderr)
         return 2
+    except BrokenPipeError:
+        raise  # the console script ends quietly (dobadrc._entry)
     except (ValueError, OSError) as exc:
         msg = str(exc).replace("\n", " ") or type(exc).__name__
         print(f"dobadrc: error: {msg}", file=sys.stderr)

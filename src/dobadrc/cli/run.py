@@ -9,6 +9,7 @@ import warnings
 import numpy as np
 
 from .._json import json_safe
+from .._outdir import locked_output
 from .common import UsageError, save_figure, write_text
 
 __all__ = ["add_run"]
@@ -39,10 +40,12 @@ def _run(args):
         print(f"dobadrc: warning: {w.message}", file=__import__("sys").stderr)
     if args.scheme:
         sc = sc.with_scheme(args.scheme)
-    try:
-        os.makedirs(args.out, exist_ok=True)
-    except OSError as exc:
-        raise UsageError(f"cannot create output folder {args.out}: {exc.strerror}") from None
+    with locked_output(args.out, stale=("signals.csv", "run.png", "summary.json")):
+        return _write_run(args, sc, simulate)
+
+
+def _write_run(args, sc, simulate):
+    """Simulate ``sc`` and write the three files of ``dobadrc run`` into ``args.out``."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         res = simulate(sc, args.engine)
