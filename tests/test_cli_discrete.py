@@ -90,7 +90,7 @@ def test_discrete_direct_is_unbounded(capsys):
     assert "stable for every Ts <" in capsys.readouterr().out
 
 
-def test_bode_sampled_columns(tmp_path):
+def test_bode_sampled_columns(tmp_path, capsys):
     path = tmp_path / "b.csv"
     assert (
         main(
@@ -131,7 +131,10 @@ def test_bode_sampled_columns(tmp_path):
         assert float(r["e_xi_roeso_sampled_dB"]) == pytest.approx(
             float(r["e_xi_roeso_dB"]), abs=0.01
         )
-    assert rows[2]["e_xi_dobadrc_sampled_dB"] == "nan"  # above Nyquist
+    # above Nyquist (pi/Ts = 3142 rad/s): an empty cell, said once on stderr
+    assert rows[2]["e_xi_dobadrc_sampled_dB"] == "" and rows[2]["e_xi_roeso_sampled_dB"] == ""
+    err = capsys.readouterr().err
+    assert err.count("Nyquist") == 1 and "3142 rad/s" in err
 
 
 def test_reproduce_sampled(tmp_path):
@@ -204,21 +207,6 @@ def test_sweep_sampled(tmp_path):
             "--discretization",
             "zoh",
             "--max-stable-ts",
-        ],
-        [
-            "discrete",
-            "--order",
-            "2",
-            "--wn",
-            "1",
-            "--zeta",
-            "1",
-            "--eps",
-            "0.5",
-            "--scheme",
-            "dob_adrc",
-            "--discretization",
-            "zoh",
         ],
         ["reproduce", "--out", "X", "--sample-time", "-1"],
         ["reproduce", "--out", "X", "--voltage-limit", "5"],

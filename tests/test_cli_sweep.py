@@ -65,6 +65,17 @@ def test_monte_carlo(tmp_path):
     a = [(r["sample"], r["m2"]) for r in rows if r["scheme"] == "roeso_adrc"]
     b = [(r["sample"], r["m2"]) for r in rows if r["scheme"] == "dob_adrc"]
     assert a == b
+    # what was run is recorded: the Monte Carlo settings and the beta grid
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["monte_carlo"] == {
+        "n": 4,
+        "seed": 3,
+        "spread": 0.05,
+        "params": ["m1", "m2", "k"],
+    }
+    assert summary["beta_scales"] == [1.0] and summary["schemes"] == ["roeso_adrc", "dob_adrc"]
+    # parameter columns are plain numbers (not "np.float64(...)")
+    float(rows[0]["m2"])
 
 
 @pytest.mark.parametrize(
@@ -72,6 +83,11 @@ def test_monte_carlo(tmp_path):
     [
         ["sweep", "--scheme", "lqr"],
         ["sweep", "--scheme", "pid"],  # the crane's y2 loop has n = 4
+        ["sweep", "--scheme", ","],  # no scheme: used to run nothing and exit 0
+        ["sweep", "--scheme", "dob_adrc,dob_adrc"],  # used to run twice
+        ["sweep", "--mc-params", "m2"],  # used to be ignored without --monte-carlo
+        ["sweep", "--seed", "4"],
+        ["sweep", "--param", "m2=50:60:2", "--param", "m2=70:80:2"],  # used to keep the last
         ["sweep", "--beta-scales", "1:2"],
         ["sweep", "--beta-scales", "-1"],
         ["sweep", "--param", "mass=1:2:2"],

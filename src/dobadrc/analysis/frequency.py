@@ -16,6 +16,7 @@ __all__ = [
     "FrequencyResponse",
     "SENSITIVITY_LABELS",
     "disturbance_sensitivities",
+    "evaluate_checked",
     "fig2",
     "frequency_grid",
 ]
@@ -31,12 +32,19 @@ SENSITIVITY_LABELS = {
 }
 
 
+#: the most frequencies a grid may hold
+MAX_POINTS = 1_000_000
+
+
 def frequency_grid(wmin: float = 1e-2, wmax: float = 1e3, points: int = 400) -> np.ndarray:
     """Log-spaced frequencies in rad/s; raises ``ValueError`` on a bad range."""
     if not (np.isfinite(wmin) and np.isfinite(wmax)) or wmin <= 0 or wmax <= wmin:
         raise ValueError(f"need 0 < wmin < wmax (got wmin={wmin!r}, wmax={wmax!r})")
     if int(points) != points or points < 2:
         raise ValueError(f"points must be an integer >= 2 (got {points!r})")
+    if points > MAX_POINTS:
+        raise ValueError(f"points = {points} exceeds {MAX_POINTS:,} frequencies (a table of "
+                         f"about {points * 9 * 24 / 2**20:.0f} MiB); use fewer")  # fmt: skip
     return np.logspace(np.log10(wmin), np.log10(wmax), int(points))
 
 
@@ -125,19 +133,43 @@ def disturbance_sensitivities(
     title : str
         Plot title.
     """
-    omega = np.asarray(omega, dtype=float)
-    s = 1j * omega
     roeso = ROESOADRC(n, beta, tuning)
     dob = DOBADRC(n, beta, tuning)
-    responses = {
-        "L": dob.L()(s),
-        "one_minus_L": dob.one_minus_L()(s),
-        "L_one_minus_L": dob.zeta_hat_xi()(s),
-        "one_minus_L_squared": dob.residual_xi()(s),
-        "e_xi_roeso": roeso.e_xi()(s),
-        "e_xi_dobadrc": dob.e_xi()(s),
+    functions = {
+        "L": dob.L(),
+        "one_minus_L": dob.one_minus_L(),
+        "L_one_minus_L": dob.zeta_hat_xi(),
+        "one_minus_L_squared": dob.residual_xi(),
+        "e_xi_roeso": roeso.e_xi(),
+        "e_xi_dobadrc": dob.e_xi(),
     }
-    return FrequencyResponse(omega, responses, title)
+    return FrequencyResponse(omega, evaluate_checked(functions, omega), title)
+
+
+#: the largest relative rounding error accepted in a frequency response (Horner's bound)
+MAX_RELATIVE_ERROR = 1e-6
+
+
+def evaluate_checked(functions: dict, omega) -> dict:
+    """Each rational function of ``functions`` at ``1j * omega``, or ``ValueError`` naming the
+    first channel and frequency where rounding (the polynomials' coefficients cancel, or a
+    value leaves double precision) could exceed :data:`MAX_RELATIVE_ERROR`."""
+    omega = np.asarray(omega, dtype=float)
+    s = 1j * omega
+    out = {}
+    for name, h in functions.items():
+        with np.errstate(all="ignore"):
+            val = h(s)
+        bad = ~np.isfinite(val) | (val == 0) | (h.error_bound(s) > MAX_RELATIVE_ERROR)
+        if np.any(bad):
+            w = omega[np.argmax(bad)]
+            raise ValueError(
+                f"{name} cannot be evaluated in double precision at {w:.3g} rad/s (degree "
+                f"{h.den.size - 1}, rounding error bound above {MAX_RELATIVE_ERROR:g} or a value "
+                "out of range); use a lower order or a narrower frequency range"
+            )
+        out[name] = val
+    return out
 
 
 def fig2(

@@ -16,7 +16,12 @@ def add_bode(sub):
     p.add_argument("--wn", type=float, required=True, help="natural frequency [rad/s], > 0")
     p.add_argument("--zeta", type=float, required=True, help="damping ratio, > 0")
     p.add_argument("--eps", type=float, required=True, help="separation factor in (0, 1)")
-    p.add_argument("--eps-on", choices=("observer", "controller"), default="observer")
+    p.add_argument(
+        "--eps-on",
+        choices=("observer", "controller"),
+        default="observer",
+        help="which polynomial gets the fast poles wn/eps",
+    )
     p.add_argument("--omega", type=float_list, help="comma-separated frequencies [rad/s]")
     p.add_argument("--wmin", type=float, default=1e-2, help="lowest frequency [rad/s]")
     p.add_argument("--wmax", type=float, default=1e3, help="highest frequency [rad/s]")
@@ -30,7 +35,10 @@ def add_bode(sub):
         help="add the sampled-data responses (controller at TS s, ZOH chain)",
     )
     p.add_argument(
-        "--discretization", choices=("zoh", "tustin", "euler", "direct"), default="tustin"
+        "--discretization",
+        choices=("zoh", "tustin", "euler", "direct"),
+        default="tustin",
+        help="how the controllers of --sample-time are discretised",
     )
     p.add_argument(
         "--scheme",
@@ -45,23 +53,42 @@ def add_bode(sub):
 
 def add_discrete(sub):
     """Register the ``discrete`` command on the sub-parsers ``sub``."""
-    p = sub.add_parser("discrete", help="sampled-data analysis on the nominal chain")
-    p.add_argument("--order", type=int, required=True, help="plant order n >= 1")
-    p.add_argument("--wn", type=float, required=True)
-    p.add_argument("--zeta", type=float, required=True)
-    p.add_argument("--eps", type=float, required=True)
-    p.add_argument("--eps-on", choices=("observer", "controller"), default="observer")
-    p.add_argument(
-        "--scheme", choices=("roeso_adrc", "dob_adrc", "leso_adrc", "pid"), required=True
+    p = sub.add_parser(
+        "discrete",
+        help="largest sample time for which the sampled loop on the nominal chain is stable",
+        description="Scan the sample time Ts of the chosen scheme and discretisation on the "
+        "nominal chain e^(n) = beta u + xi (ZOH plant) and print the largest Ts below which "
+        "the sampled loop is always stable.",
     )
-    p.add_argument("--discretization", choices=("zoh", "tustin", "euler", "direct"), required=True)
-    p.add_argument("--beta", type=float, default=1.0, help="input gain (default 1)")
+    p.add_argument("--order", type=int, required=True, help="plant order n >= 1")
+    p.add_argument("--wn", type=float, required=True, help="natural frequency [rad/s], > 0")
+    p.add_argument("--zeta", type=float, required=True, help="damping ratio, > 0")
+    p.add_argument("--eps", type=float, required=True, help="separation factor in (0, 1)")
+    p.add_argument(
+        "--eps-on",
+        choices=("observer", "controller"),
+        default="observer",
+        help="which polynomial gets the fast poles wn/eps",
+    )
+    p.add_argument(
+        "--scheme",
+        choices=("roeso_adrc", "dob_adrc", "leso_adrc", "pid"),
+        required=True,
+        help="controller (every one at matched bandwidth from wn, zeta, eps)",
+    )
+    p.add_argument(
+        "--discretization",
+        choices=("zoh", "tustin", "euler", "direct"),
+        required=True,
+        help="how the controller is discretised",
+    )
+    p.add_argument("--beta", type=float, default=1.0, help="input gain of the chain")
     p.add_argument(
         "--max-stable-ts",
         action="store_true",
-        help="print the largest Ts below which the sampled loop is always stable",
+        help="the command's action, done whether or not the flag is given (kept for scripts)",
     )
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true", help="print a JSON object")
     p.set_defaults(func=_run_discrete)
 
 
@@ -72,8 +99,6 @@ def _run_discrete(args):
     from ..analysis import max_stable_sample_time
     from ..design import design_from_paper
 
-    if not args.max_stable_ts:
-        raise UsageError("nothing to do: give --max-stable-ts")
     c = design_from_paper(
         args.scheme, args.order, args.beta, args.wn, args.zeta, args.eps, args.eps_on
     )
@@ -162,10 +187,23 @@ def _run_bode(args):
     )
     baseline = _bode_baseline(args)
     if baseline is not None:
-        fr.responses["e_xi_leso"] = baseline.e_xi()(1j * omega)
+        from ..analysis.frequency import evaluate_checked
+
+        fr.responses.update(evaluate_checked({"e_xi_leso": baseline.e_xi()}, omega))
     table = np.column_stack([omega] + [fr.magnitude_db(name) for name in fr.names])
     columns = BODE_COLUMNS + (("e_xi_leso_dB",) if baseline is not None else ())
     if args.sample_time is not None:
+        import math
+        import sys
+
+        above = int(np.sum(omega * args.sample_time >= math.pi))
+        if above:
+            print(
+                f"note: {above} of {omega.size} frequencies lie at or above the Nyquist "
+                f"frequency pi/Ts = {math.pi / args.sample_time:.4g} rad/s; the sampled "
+                "columns are empty there",
+                file=sys.stderr,
+            )
         from ..analysis.sampled import sampled_e_xi
 
         extra = []

@@ -104,12 +104,17 @@ def _run_reproduce(args):
     print(f"{'scheme':<12s}{'ISE_y1':>14s}{'ISE_y2':>14s}  stable  reached target")
     for s in ("roeso_adrc", "dob_adrc"):
         r = nom[s]
+        note = "" if r["status"] == "completed" else f"  ({r['status']} at t = {r['t_end']:.3g} s)"
         print(
             f"{s:<12s}{r['ISE_y1']:14.6g}{r['ISE_y2']:14.6g}  {str(r['stable']):6s}  "
-            f"{r['reached_target']}"
+            f"{r['reached_target']}{note}"
         )
+    conv = summary["convergence"]["max_relative_ISE_change"]
+    conv = "not assessed (a run did not complete)" if conv is None or conv != conv else (
+        f"converged to {conv:.1e} relative"
+    )  # fmt: skip
     print(
-        f"ISE converged to {summary['convergence']['max_relative_ISE_change']:.1e} relative; "
+        f"ISE {conv}; "
         f"{len(summary['sweep'])} sweep runs, "
         f"{sum(r['stable'] for r in summary['sweep'])} stable; "
         f"wrote {args.out}/ in {summary['elapsed_s']:.1f} s"

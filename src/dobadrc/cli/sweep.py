@@ -11,6 +11,7 @@ import time
 import numpy as np
 
 from .._json import json_safe
+from .._outdir import locked_output
 from .common import UsageError, write_text
 from .reproduce import add_sampling_options, scenario_from_args
 
@@ -31,13 +32,17 @@ def add_sweep(sub):
         "keep their model",
     )
     p.add_argument("--monte-carlo", type=int, metavar="N", help="N random plants")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=int, help="Monte Carlo: random seed (default: 0)")
     p.add_argument(
-        "--spread", type=float, default=0.1, help="Monte Carlo: each parameter x (1 + spread U)"
+        "--spread",
+        type=float,
+        help="Monte Carlo: each parameter x (1 + spread U(-1, 1)) (default: 0.1)",
     )
     p.add_argument("--mc-params", help="comma-separated parameters to perturb")
     p.add_argument("--workers", type=int, help="threads (default: all cores)")
-    p.add_argument("--engine", choices=("fast", "reference"), default="fast")
+    p.add_argument(
+        "--engine", choices=("fast", "reference"), default="fast", help="integration engine"
+    )
     p.add_argument("--config", help="crane scenario TOML, or a generic config with [plant]")
     p.add_argument("--disturbance", choices=("force", "voltage", "none"), help="crane only")
     p.add_argument("--out", default="sweep_out", help="output folder (sweep.csv, summary.json)")
@@ -52,9 +57,22 @@ def _run_sweep(args):
     from ..simulation.sweep import parse_range
 
     schemes = [s.strip() for s in args.scheme.split(",") if s.strip()]
+    if not schemes:
+        raise UsageError(f"--scheme: give at least one scheme (known: {', '.join(SCHEMES)})")
+    if len(set(schemes)) != len(schemes):
+        raise UsageError(f"--scheme: each scheme once (got {args.scheme!r})")
     for s in schemes:
         if s not in SCHEMES:
             raise UsageError(f"--scheme: unknown scheme {s!r} (known: {', '.join(SCHEMES)})")
+    if args.monte_carlo is None:
+        given = [f for f, v in (("--seed", args.seed), ("--spread", args.spread),
+                                ("--mc-params", args.mc_params)) if v is not None]  # fmt: skip
+        if given:
+            raise UsageError(
+                f"{', '.join(given)} act on --monte-carlo N only; give it or drop them"
+            )
+    seed = 0 if args.seed is None else args.seed
+    spread = 0.1 if args.spread is None else args.spread
     betas = parse_range(args.beta_scales, "--beta-scales")
     if np.any(betas <= 0):
         raise UsageError("--beta-scales must be > 0")
@@ -65,6 +83,8 @@ def _run_sweep(args):
         if "=" not in item:
             raise UsageError(f"--param must be NAME=START:STOP:NUM (got {item!r})")
         name, rng = item.split("=", 1)
+        if name.strip() in params:
+            raise UsageError(f"--param {name.strip()} given twice; give each parameter once")
         params[name.strip()] = parse_range(rng, f"--param {name}")
     generic = bool(args.config) and is_generic_config(args.config)
     if generic:
@@ -92,50 +112,51 @@ def _run_sweep(args):
             raise UsageError("--param and --monte-carlo cannot be combined")
         names = args.mc_params.split(",") if args.mc_params else physical
         nominal = dict(zip(plant.param_names, scenario.plant_params(), strict=True))
-        pts = monte_carlo_points(
-            schemes, betas, args.monte_carlo, args.seed, args.spread, names, nominal
-        )
+        pts = monte_carlo_points(schemes, betas, args.monte_carlo, seed, spread, names, nominal)
     else:
         pts = grid_points(schemes, betas, params, plant)
-    try:
-        os.makedirs(args.out, exist_ok=True)
-    except OSError as exc:
-        raise UsageError(f"cannot create output folder {args.out}: {exc.strerror}") from None
-    if not os.access(args.out, os.W_OK):
-        raise UsageError(f"output folder {args.out} is not writable")
-    t0 = time.perf_counter()
-    common = dict(
-        engine=args.engine, workers=args.workers, csv_path=os.path.join(args.out, "sweep.csv")
-    )
-    if generic:
-        rows = run_sweep(scenario, pts, **common)
-    else:
-        rows = crane_sweep(crane_sc, pts, **common)
-    elapsed = time.perf_counter() - t0
-    summary = {**meta, "runs": len(rows), "elapsed_s": elapsed, "engine": args.engine}
-    summary["per_scheme"] = {}
-    for s in schemes:
-        r = [row for row in rows if row["scheme"] == s]
-        ok = [row for row in r if row["stable"]]
-        entry = {"runs": len(r), "stable": len(ok)}
-        for name in scenario.channel_names:
-            key = f"ISE_{name}"
-            v = np.array([row[key] for row in ok], dtype=float)
-            if v.size:
-                entry[key] = {
-                    "median": float(np.median(v)),
-                    "min": float(v.min()),
-                    "max": float(v.max()),
-                    "p95": float(np.percentile(v, 95)),
-                }
-        summary["per_scheme"][s] = entry
-        med = ", ".join(
-            f"median {k} {entry[k]['median']:.4g}" for k in entry if k.startswith("ISE_")
+    with locked_output(args.out, stale=("sweep.csv", "summary.json")):
+        if not os.access(args.out, os.W_OK):
+            raise UsageError(f"output folder {args.out} is not writable")
+        t0 = time.perf_counter()
+        common = dict(
+            engine=args.engine, workers=args.workers, csv_path=os.path.join(args.out, "sweep.csv")
         )
-        print(f"{s}: {len(ok)}/{len(r)} stable" + (f", {med}" if med else ""))
-    write_text(os.path.join(args.out, "summary.json"), json.dumps(json_safe(summary), indent=2))
-    print(
-        f"{len(rows)} runs in {elapsed:.2f} s ({len(rows) / max(elapsed, 1e-9):.0f} runs/s); "
-        f"wrote {args.out}/sweep.csv"
-    )
-    return 0
+        if generic:
+            rows = run_sweep(scenario, pts, **common)
+        else:
+            rows = crane_sweep(crane_sc, pts, **common)
+        elapsed = time.perf_counter() - t0
+        summary = {**meta, "runs": len(rows), "elapsed_s": elapsed, "engine": args.engine}
+        summary["schemes"] = schemes
+        summary["beta_scales"] = [float(b) for b in betas]
+        summary["params"] = {k: [float(x) for x in v] for k, v in params.items()}
+        if args.monte_carlo is not None:
+            summary["monte_carlo"] = {"n": args.monte_carlo, "seed": seed, "spread": spread,
+                                      "params": list(names)}  # fmt: skip
+        summary["per_scheme"] = {}
+        for s in schemes:
+            r = [row for row in rows if row["scheme"] == s]
+            ok = [row for row in r if row["stable"]]
+            entry = {"runs": len(r), "stable": len(ok)}
+            for name in scenario.channel_names:
+                key = f"ISE_{name}"
+                v = np.array([row[key] for row in ok], dtype=float)
+                if v.size:
+                    entry[key] = {
+                        "median": float(np.median(v)),
+                        "min": float(v.min()),
+                        "max": float(v.max()),
+                        "p95": float(np.percentile(v, 95)),
+                    }
+            summary["per_scheme"][s] = entry
+            med = ", ".join(
+                f"median {k} {entry[k]['median']:.4g}" for k in entry if k.startswith("ISE_")
+            )
+            print(f"{s}: {len(ok)}/{len(r)} stable" + (f", {med}" if med else ""))
+        write_text(os.path.join(args.out, "summary.json"), json.dumps(json_safe(summary), indent=2))
+        print(
+            f"{len(rows)} runs in {elapsed:.2f} s ({len(rows) / max(elapsed, 1e-9):.0f} runs/s); "
+            f"wrote {args.out}/sweep.csv"
+        )
+        return 0

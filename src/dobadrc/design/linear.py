@@ -28,6 +28,24 @@ class Polynomial:
         s = np.asarray(s, dtype=complex)
         return np.polyval(self.num, s) / np.polyval(self.den, s)
 
+    def error_bound(self, s) -> np.ndarray:
+        """A-posteriori relative error bound of :meth:`__call__` at ``s`` (Horner's rounding,
+        ``gamma_(2d) sum |c_k| |s|^k / |p(s)|`` for numerator and denominator added); inf where
+        a value is 0 or not finite.  Large values mean the coefficients cancel at ``s``."""
+        s = np.asarray(s, dtype=complex)
+        u = np.finfo(float).eps / 2
+
+        def rel(c):
+            c = np.asarray(c, dtype=float)
+            with np.errstate(all="ignore"):
+                mag = np.polyval(np.abs(c), np.abs(s))
+                val = np.abs(np.polyval(c, s))
+                g = 2 * c.size * u / (1 - 2 * c.size * u)
+                out = g * mag / val
+            return np.where(np.isfinite(out), out, np.inf)
+
+        return rel(self.num) + rel(self.den)
+
     def to_control(self, inputs="u[0]", outputs="y[0]", name=None):
         """As a :class:`control.TransferFunction`."""
         import control

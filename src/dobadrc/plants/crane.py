@@ -46,6 +46,11 @@ __all__ = [
 ]
 
 
+#: the largest magnitude a crane parameter may take (SI units); beyond it the equations of
+#: motion and the flat outputs overflow or lose every digit
+MAX_PARAMETER = 1e6
+
+
 @dataclass(frozen=True)
 class CraneParams:
     """Crane and motor parameters; defaults are the paper's Table I.
@@ -101,6 +106,11 @@ class CraneParams:
                 raise ValueError(f"crane parameter {f.name} must be a finite number (got {v!r})")
             if f.name != "g" and v <= 0:
                 raise ValueError(f"crane parameter {f.name} must be > 0 (got {v!r})")
+            if not 1e-9 <= abs(v) <= MAX_PARAMETER and not (f.name == "g" and v == 0.0):
+                raise ValueError(
+                    f"crane parameter {f.name} = {v!r} is outside [1e-9, {MAX_PARAMETER:g}] "
+                    "(SI units; Table I spans 5e-4 .. 550): the equations would overflow"
+                )
             object.__setattr__(self, f.name, float(v))
 
     def replace(self, **changes) -> CraneParams:

@@ -2,6 +2,7 @@
 engines, results, stability and sweeps."""
 
 from .arrays import RunSetup, build
+from .budget import allow_large
 from .engines import ENGINES, run_batch, simulate
 from .loop import Channel, Scenario, SolverSettings
 from .metrics import tracking_metrics
@@ -12,6 +13,7 @@ __all__ = [
     "ENGINES",
     "Channel",
     "RunSetup",
+    "allow_large",
     "Scenario",
     "SimulationResult",
     "SolverSettings",

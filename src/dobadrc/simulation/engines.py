@@ -157,6 +157,29 @@ def jacobian_callable(setup):
     )
 
 
+class _StepBudget(Exception):
+    """Raised inside the reference engine's RHS when ``max_steps`` is spent."""
+
+
+#: DOP853 evaluates the right-hand side 12 times per step: the reference engine's step count
+DOP853_STAGES = 12
+
+
+def _budgeted(rhs, counter, max_steps):
+    """``rhs`` that stops the reference engine after ``max_steps`` DOP853 steps (the solver
+    setting the fast engine honours); ``last[0]`` is the latest time evaluated."""
+    limit = DOP853_STAGES * max_steps
+    last = [0.0]
+
+    def f(t, s):
+        if counter[0] >= limit:
+            raise _StepBudget
+        last[0] = t
+        return rhs(t, s)
+
+    return f, last
+
+
 def _solve(rhs, a, b, s, rtol, atol, record, bounds):
     from scipy.integrate import solve_ivp
 
@@ -176,6 +199,7 @@ def _solve(rhs, a, b, s, rtol, atol, record, bounds):
 def _run_reference(setup, record, rtol, atol):
     sc = setup.scenario
     rhs, counter, w = _rhs_callable(setup)
+    rhs, last_t = _budgeted(rhs, counter, sc.solver.max_steps)
     s = setup.run.x0[: setup.run.ns].copy()
     t_out = setup.t_out
     states = np.full((t_out.size, s.size), np.nan) if record else None
@@ -214,7 +238,12 @@ def _run_reference(setup, record, rtol, atol):
                 holds[k, c] = (w.held[c], cmd)
         inner = [tk] + [b for b in setup.breaks if tk < b < t_next] + [t_next]
         for a, b in zip(inner[:-1], inner[1:], strict=True):
-            sol = _solve(rhs, a, b, s, rtol, atol, record, bounds)
+            try:
+                sol = _solve(rhs, a, b, s, rtol, atol, record, bounds)
+            except _StepBudget:
+                code = I.STATUS_MAXSTEPS
+                return _finish(setup, "reference", code, last_t[0], s, t_out, states, counter[0],
+                               holds)  # fmt: skip
             t_end = sol.t[-1]
             if record:
                 m = (t_out >= a) & (t_out <= t_end) if a == 0.0 else (t_out > a) & (t_out <= t_end)

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .arrays import build
+from .budget import check_sweep
 from .engines import ENGINES, run_batch, simulate
 
 __all__ = [
@@ -74,6 +75,7 @@ def grid_points(schemes, beta_scales, params: dict | None = None, plant=None) ->
         for name in params:
             plant.param_index(name)
     names = list(params)
+    check_sweep(len(schemes) * len(beta_scales) * math.prod(len(params[n]) for n in names))
     pts = []
     for scheme in schemes:
         for combo in itertools.product(*(params[n] for n in names)):
@@ -96,6 +98,7 @@ def monte_carlo_points(
         raise ValueError(f"monte-carlo N must be >= 1 (got {n})")
     if not 0 < spread < 1:
         raise ValueError(f"spread must be in (0, 1) (got {spread})")
+    check_sweep(len(schemes) * len(beta_scales) * n)  # before the points exist
     names = list(names)
     for name in names:
         if name not in nominal:
@@ -219,6 +222,7 @@ def run_sweep(
     if engine not in ENGINES:
         raise ValueError(f"engine must be one of {', '.join(ENGINES)} (got {engine!r})")
     points = list(points)
+    check_sweep(len(points))
     param_names = sorted({k for p in points for k in p.params})
     columns = list(BASE_COLUMNS) + param_names
     if any(p.sample >= 0 for p in points):

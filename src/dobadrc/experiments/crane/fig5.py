@@ -49,11 +49,13 @@ def fig5_comparison(rows) -> dict:
 
     Per scheme: the beta scale where ISE_y1 is smallest (interior or at an edge), whether
     ISE_y2 grows monotonically with beta, and the order of magnitude of ISE_y1 at s = 1.
+    A scheme is checked only when every one of its runs completed (an aborted run's ISE
+    covers part of the horizon and would fake a trend).
     """
     out = {}
     for scheme in SCHEMES:
         r = sorted((x for x in rows if x["scheme"] == scheme), key=lambda x: x["beta_scale"])
-        if len(r) < 3:
+        if len(r) < 3 or any(x["status"] != "completed" for x in r):
             continue
         b = np.array([x["beta_scale"] for x in r])
         i1 = np.array([x["ISE_y1"] for x in r], dtype=float)

@@ -19,13 +19,14 @@ complete.
 from __future__ import annotations
 
 import json
+import math
 import os
 import time
 
 import numpy as np
 
 from ..._json import json_safe
-from ...simulation import grid_points, run_sweep
+from ...simulation import build, grid_points, run_sweep
 from ...simulation.plotting import plot_channels
 from .._output import output_folder
 from .fig5 import fig5_comparison, fig5_paragraph, plot_robustness
@@ -83,6 +84,11 @@ def _convergence(scenario, schemes, nominal):
             atol=scenario.solver.atol / 100,
         )
         d = {}
+        if not (nominal[scheme].completed and tight.completed):
+            # a run that stopped early has no converged ISE: no claim is made
+            details[scheme] = {"ISE_y1": math.nan, "ISE_y2": math.nan}
+            worst = math.nan
+            continue
         for key in ("ISE_y1", "ISE_y2"):
             a, b = nominal[scheme].ISE(key[4:]), tight.ISE(key[4:])
             d[key] = abs(a - b) / abs(b) if b else float("nan")
@@ -129,10 +135,17 @@ def reproduce(
     if int(sweep_points) != sweep_points or sweep_points < 1:
         raise ValueError(f"sweep points must be an integer >= 1 (got {sweep_points!r})")
     t_start = time.perf_counter()
+    for s in SCHEMES:  # every size and setting checked before the folder is touched
+        build(scenario.to_scenario(s))
     with output_folder(out_dir, OUTPUTS) as tmp:
         nominal = {s: simulate_crane(scenario, s, engine) for s in SCHEMES}
         worst, conv = _convergence(scenario, SCHEMES, nominal)
-        log(f"nominal runs done; ISE converged to {worst:.1e} relative (tolerances 100x tighter)")
+        if math.isfinite(worst):
+            log(f"nominal runs done; ISE converged to {worst:.1e} relative (tolerances 100x "
+                "tighter)")  # fmt: skip
+        else:
+            bad = [f"{s}: {nominal[s].status}" for s in SCHEMES if not nominal[s].completed]
+            log("nominal runs done; not completed (" + "; ".join(bad or ["tight run"]) + ")")
         _savefig(fig2(), os.path.join(tmp, "fig2_bode.png"))
         _savefig(
             plot_channels([nominal[s] for s in SCHEMES], [SCHEME_LABELS[s] for s in SCHEMES]),
@@ -182,6 +195,7 @@ def reproduce(
             _savefig(plot_robustness(rows), os.path.join(tmp, "fig5_robustness.png"))
         summary = {
             "scenario": scenario.to_dict(),
+            "default_settings": scenario.to_dict() == CraneScenario().to_dict(),
             "nominal": {s: crane_record(nominal[s], scenario) for s in SCHEMES},
             "injection": scenario.disturbance,
             "fig5_comparison": fig5_comparison(rows),
@@ -222,7 +236,14 @@ def _report(summary) -> str:
     lines = [
         "# DOB+ADRC vs ROESO-ADRC on the flexible moving crane",
         "",
-        "Reproduction of section III of the paper with the settings of SPEC.md section 2: "
+        "Reproduction of section III of the paper (Aguilar-Orduña, Sira-Ramírez et al., "
+        "DOB+ADRC) with "
+        + (
+            "the default settings (SPEC section 2)"
+            if summary.get("default_settings", True)
+            else "settings changed from the defaults (SPEC section 2)"
+        )
+        + ": "
         f"y1 loop (n = 2) wn = {sc['y1']['wn']}, zeta = {sc['y1']['zeta']}, eps = "
         f"{sc['y1']['eps']}; y2 loop (n = 4) wn = {sc['y2']['wn']}, zeta = {sc['y2']['zeta']}, "
         f"eps = {sc['y2']['eps']}; eps on the {sc['eps_on']}; disturbance injection "
@@ -231,25 +252,40 @@ def _report(summary) -> str:
         "",
         "## ISE (eq 34)",
         "",
-        "| scheme | ISE_y1 | ISE_y2 | stable | end effector error at T [m] "
+        "| scheme | status | ISE_y1 | ISE_y2 | stable | end effector error at T [m] "
         "| peak E1 [V] | peak E2 [V] |",
-        "| --- | --- | --- | --- | --- | --- | --- |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for s in SCHEMES:
         r = nom[s]
+        status = r["status"] if r["status"] == "completed" else f"**{r['status']}** at t = " \
+            f"{r['t_end']:.3g} s"  # fmt: skip
         lines.append(
-            f"| {SCHEME_LABELS[s]} | {r['ISE_y1']:.6g} | {r['ISE_y2']:.6g} | {r['stable']} | "
-            f"{r['end_effector_error_m']:.2e} | {r.get('peak_input_y2', float('nan')):.4g} | "
+            f"| {SCHEME_LABELS[s]} | {status} | {r['ISE_y1']:.6g} | {r['ISE_y2']:.6g} | "
+            f"{r['stable']} | {r['end_effector_error_m']:.2e} | "
+            f"{r.get('peak_input_y2', float('nan')):.4g} | "
             f"{r.get('peak_input_y1', float('nan')):.4g} |"
         )
-    ratio1 = nom["roeso_adrc"]["ISE_y1"] / nom["dob_adrc"]["ISE_y1"]
-    ratio2 = nom["roeso_adrc"]["ISE_y2"] / nom["dob_adrc"]["ISE_y2"]
     conv = summary["convergence"]["max_relative_ISE_change"]
+    done = all(nom[s]["status"] == "completed" for s in SCHEMES)
+    if done:
+        ratio1 = nom["roeso_adrc"]["ISE_y1"] / nom["dob_adrc"]["ISE_y1"]
+        ratio2 = nom["roeso_adrc"]["ISE_y2"] / nom["dob_adrc"]["ISE_y2"]
+        verdict = f"DOB+ADRC lowers ISE_y1 by a factor {ratio1:.3g} and ISE_y2 by {ratio2:.3g}."
+    else:
+        verdict = ("No ISE ratio: a nominal run did not complete, so its ISE covers only part "
+                   "of the horizon.")  # fmt: skip
+    conv_text = (
+        f"The ISEs are converged to {conv:.1e} relative (change when the integrator "
+        "tolerances are tightened 100x)."
+        if math.isfinite(conv)
+        else "No convergence claim: a run (nominal or with 100x tighter tolerances) did not "
+        "complete."
+    )
     lines += [
         "",
-        f"DOB+ADRC lowers ISE_y1 by a factor {ratio1:.3g} and ISE_y2 by {ratio2:.3g}.",
-        f"The ISEs are converged to {conv:.1e} relative (change when the integrator "
-        "tolerances are tightened 100x).",
+        verdict,
+        conv_text,
         "",
         "![Fig. 4](fig4_tracking.png)",
         "",
@@ -279,7 +315,10 @@ def _report(summary) -> str:
                     if r is None:
                         cells.append("-")
                     else:
-                        cells.append(f"{r[key]:.4g}" + ("" if r["stable"] else " (unstable)"))
+                        tag = "" if r["stable"] else " (unstable)"
+                        if r["status"] != "completed":
+                            tag = f" (aborted: {r['status'].split(' (')[0]})"
+                        cells.append(f"{r[key]:.4g}{tag}")
             lines.append(f"| {b:.3g} | " + " | ".join(cells) + " |")
         lines += ["", "![Fig. 5](fig5_robustness.png)", ""]
         lines += fig5_paragraph(summary)

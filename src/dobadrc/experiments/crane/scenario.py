@@ -141,8 +141,11 @@ class CraneScenario:
                 "scenario field disturbance_function: waveform 'function' needs a "
                 "callable t -> (xi1, xi2)"
             )
-        if len(self.sine_amplitude) != 2:
-            raise ValueError("scenario field sine_amplitude: need two numbers [A1, A2]")
+        if not _is_pair(self.sine_amplitude):
+            raise ValueError(
+                f"scenario field sine_amplitude: need two numbers [A1, A2] "
+                f"(got {self.sine_amplitude!r})"
+            )
         for v in self.sine_amplitude:
             _check_number("sine_amplitude", v)
         object.__setattr__(self, "sine_amplitude", tuple(float(v) for v in self.sine_amplitude))
@@ -160,7 +163,7 @@ class CraneScenario:
             v = getattr(self, name)
             if v is None:
                 continue
-            if isinstance(v, (int, float)) or len(v) != 2:
+            if not _is_pair(v):
                 raise ValueError(f"scenario field {name}: need two numbers [E1, E2] (> 0)")
             for x in v:
                 _check_number(name, x, positive=True)
@@ -172,8 +175,10 @@ class CraneScenario:
             raise ValueError(
                 f"scenario field T: need 0 <= t0 < tf <= T (got {self.t0}, {self.tf}, {self.T})"
             )
-        if len(self.target) != 2:
-            raise ValueError("scenario field target: need two numbers [X, Y] in m")
+        if not _is_pair(self.target):
+            raise ValueError(
+                f"scenario field target: need two numbers [X, Y] in m (got {self.target!r})"
+            )
         for v in self.target:
             _check_number("target", v)
         object.__setattr__(self, "target", tuple(float(v) for v in self.target))
@@ -297,6 +302,11 @@ def nominal_model(nominal: CraneParams, target: tuple):
 @functools.lru_cache(maxsize=64)
 def _plant(crane, motors, nominal, target):
     return crane_plant(crane, motors, nominal, target)
+
+
+def _is_pair(value) -> bool:
+    """A list or tuple of exactly two entries (their type is checked after)."""
+    return isinstance(value, (list, tuple)) and len(value) == 2
 
 
 def _check_choice(name, value, choices):
