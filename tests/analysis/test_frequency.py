@@ -43,6 +43,18 @@ def test_plot_and_fig2_render():
     assert len(fig.axes) == 2 and len(fig.axes[0].lines) == 6
     fig = fig2()
     assert len(fig.axes) == 3 and all(len(ax.lines) == 6 for ax in fig.axes)
+    # readable (issue 10): legends at 8 pt or more and a y label on every panel
+    for ax in fig.axes:
+        assert ax.get_ylabel() == "magnitude [dB]"
+        assert min(t.get_fontsize() for t in ax.get_legend().get_texts()) >= 8
+
+
+def test_bode_figure_keeps_its_x_label_inside():
+    t = tuning_from_bandwidth(2, 1.0, 1.0, 0.2)
+    fig = disturbance_sensitivities(2, t, frequency_grid(1e-2, 1e2, 20)).plot()
+    fig.canvas.draw()
+    box = fig.axes[0].xaxis.label.get_window_extent()
+    assert box.y0 >= 0 and box.x0 >= 0 and box.x1 <= fig.bbox.width
 
 
 @pytest.mark.parametrize("args", [(0, 1, 10), (1, 1, 10), (1, 10, 1), (float("nan"), 1, 3)])

@@ -106,9 +106,11 @@ class FrequencyResponse:
         axes[0].set_ylabel("magnitude [dB]")
         axes[-1].set_xlabel("frequency [rad/s]")
         axes[0].grid(True, which="both", alpha=0.3)
-        axes[0].legend(fontsize=7)
+        axes[0].legend(fontsize=8)
         if self.title:
             axes[0].set_title(self.title)
+        if ax is None:
+            fig.tight_layout()  # keeps the x label inside the saved figure
         return fig
 
 
@@ -214,9 +216,9 @@ def fig2(
     for ax in axes:
         ax.grid(True, which="both", alpha=0.3)
         ax.set_xlabel("frequency [rad/s]")
-        ax.legend(fontsize=6)
+        ax.set_ylabel("magnitude [dB]")
+        ax.legend(fontsize=8)
         ax.set_ylim(bottom=max(ax.get_ylim()[0], -250))
-    axes[0].set_ylabel("magnitude [dB]")
     fig.suptitle(f"Fig. 2: sensitivities, n={n}, wn={wn:g}, zeta={zeta:g}, eps on {eps_on}")
     fig.tight_layout()
     return fig
