@@ -256,3 +256,14 @@ def test_tiny_output_dt_refused_and_allow_large_lifts_the_limit(tmp_path, capsys
             assert build(sc).t_out.size == 1201
     finally:
         LIMITS["memory_bytes"] = old
+
+
+def test_stability_limit_at_small_eps_is_found_and_the_marginal_range_said(capsys):
+    # used to claim 2.5e-9 s; the loop is stable up to ~4.8e-5 s (60-digit scan in
+    # tests/design/test_discrete.py::test_max_stable_ts_agrees_with_a_high_precision_scan)
+    argv = ["discrete", "--order", "2", "--wn", "4", "--zeta", "1", "--eps", "1e-4",
+            "--scheme", "dob_adrc", "--discretization", "tustin", "--max-stable-ts"]  # fmt: skip
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "marginal within double precision" in out
+    assert "stable for every Ts < 4.81" in out

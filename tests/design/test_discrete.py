@@ -195,3 +195,73 @@ def test_tustin_prewarp_matches_at_w0():
 
 def test_spectral_radius_inf_on_nan():
     assert spectral_radius(np.array([[np.nan]])) == np.inf
+
+
+def _mp_tustin_radius(controller, Ts, dps=60):
+    """max |z| of the Tustin-sampled loop on the ZOH chain e'' = beta u, built from the
+    controller's transfer function in mpmath arithmetic (no state space, no float64 rounding
+    in the loop matrix): 1 - G(z) H(z) = 0 with G = beta Ts^2 (z + 1) / (2 (z - 1)^2)."""
+    import mpmath
+
+    mpmath.mp.dps = dps
+
+    def mul(p, q):
+        out = [mpmath.mpf(0)] * (len(p) + len(q) - 1)
+        for i, a in enumerate(p):
+            for j, b in enumerate(q):
+                out[i + j] += a * b
+        return out
+
+    def add(p, q):
+        n = max(len(p), len(q))
+        p = [mpmath.mpf(0)] * (n - len(p)) + p
+        q = [mpmath.mpf(0)] * (n - len(q)) + q
+        return [a + b for a, b in zip(p, q, strict=True)]
+
+    def power(p, k):
+        out = [mpmath.mpf(1)]
+        for _ in range(k):
+            out = mul(out, p)
+        return out
+
+    h = controller.e_to_u()
+    num = [mpmath.mpf(float(c)) for c in h.num]
+    den = [mpmath.mpf(float(c)) for c in h.den]
+    m = len(den) - 1
+    k = 2 / mpmath.mpf(Ts)
+    zm1, zp1 = [mpmath.mpf(1), mpmath.mpf(-1)], [mpmath.mpf(1), mpmath.mpf(1)]
+
+    def tustin(p):  # p(k (z-1)/(z+1)) (z+1)^m
+        out = [mpmath.mpf(0)]
+        deg = len(p) - 1
+        for i, c in enumerate(p):
+            j = deg - i
+            term = mul(power(zm1, j), power(zp1, m - j))
+            out = add(out, [c * k**j * t for t in term])
+        return out
+
+    Hn, Hd = tustin(num), tustin(den)
+    beta = mpmath.mpf(controller.beta)
+    Gn = [beta * mpmath.mpf(Ts) ** 2 / 2 * c for c in zp1]
+    Gd = power(zm1, 2)
+    char = add(mul(Gd, Hd), [-c for c in mul(Gn, Hn)])
+    roots = mpmath.polyroots(char, maxsteps=500, extraprec=400)
+    return max(abs(r) for r in roots)
+
+
+@pytest.mark.parametrize(
+    "scheme, wn, eps",
+    [("dob_adrc", 4.0, 1e-4), ("roeso_adrc", 4.0, 1e-4), ("dob_adrc", 200.0, 0.05)],
+)
+def test_max_stable_ts_agrees_with_a_high_precision_scan(scheme, wn, eps):
+    # issue 10: at eps = 1e-4 the search used to claim 2.5e-9 s (rounding of |eig| near 1)
+    from dobadrc.design import design_from_paper
+
+    c = design_from_paper(scheme, 2, 1.0, wn, 1.0, eps)
+    r = max_stable_sample_time(c, "tustin")
+    ts = r["max_stable_sample_time"]
+    assert ts > 1e3 * r["scan"][0]  # not a glitch at the bottom of the scan
+    # independent: the loop's characteristic polynomial in 60-digit arithmetic
+    assert _mp_tustin_radius(c, 1.01 * ts) > 1
+    for t in np.geomspace(r["scan"][0], 0.99 * ts, 8):
+        assert _mp_tustin_radius(c, t) < 1, t

@@ -20,7 +20,13 @@ import numpy as np
 from ..design.direct import discretize_controller
 from ..design.discrete import DiscreteSystem, chain_zoh
 
-__all__ = ["max_stable_sample_time", "sampled_e_xi", "sampled_loop", "spectral_radius"]
+__all__ = [
+    "stability_excess",
+    "max_stable_sample_time",
+    "sampled_e_xi",
+    "sampled_loop",
+    "spectral_radius",
+]
 
 
 def sampled_loop(disc: DiscreteSystem, n: int, beta: float):
@@ -59,6 +65,31 @@ def spectral_radius(A: np.ndarray) -> float:
     return float(np.max(np.abs(np.linalg.eigvals(A))))
 
 
+#: |z| - 1 within this is not decided (a double pole moves by ~sqrt(eps) under rounding)
+ROUNDING_TOL = 10.0 * math.sqrt(np.finfo(float).eps)
+
+
+def stability_excess(A: np.ndarray, Ts: float) -> tuple[float, float]:
+    """``(excess, tol)``: ``excess = max |z| - 1`` over the eigenvalues ``z`` of ``A`` and the
+    rounding tolerance within which its sign is not decided.
+
+    ``excess`` is computed in the delta domain: with ``lambda`` the eigenvalues of
+    ``(A - I)/Ts`` (``z = 1 + Ts lambda``), ``|z|^2 - 1 = Ts (2 Re lambda + Ts |lambda|^2)``,
+    so ``|z| - 1`` is not formed by cancellation.  ``A`` itself carries rounding of order
+    ``eps`` relative to its entries, which moves a double pole near ``|z| = 1`` by about
+    ``sqrt(eps)``: at small ``Ts`` that exceeds the true ``1 - |z| ~ Ts |Re s|`` and a plain
+    ``|eig(A)| < 1`` test flips at random.  ``tol`` is :data:`ROUNDING_TOL`
+    (``10 sqrt(eps)``); a loop with ``|excess| <= tol`` is marginal within double precision
+    (neither stable nor unstable is claimed).
+    """
+    if not np.all(np.isfinite(A)):
+        return math.inf, 0.0
+    lam = np.linalg.eigvals((A - np.eye(A.shape[0])) / Ts)
+    z_abs = np.abs(1.0 + Ts * lam)
+    excess = Ts * (2.0 * lam.real + Ts * np.abs(lam) ** 2) / (1.0 + z_abs)
+    return float(np.max(excess)), ROUNDING_TOL
+
+
 def max_stable_sample_time(
     controller,
     method: str,
@@ -70,45 +101,65 @@ def max_stable_sample_time(
     """Largest ``Ts`` such that the sampled loop is stable for every smaller ``Ts``.
 
     A log-spaced scan from ``ts_min`` (default ``1e-4 / w_max``, with ``w_max`` the fastest
-    design pole) to ``ts_max`` (default ``100 / w_min``) finds the first unstable sample time;
-    bisection then locates the boundary to ``rtol``.  If no scanned ``Ts`` is unstable the
-    result is ``inf`` (stable over the whole scan).
+    design pole) to ``ts_max`` (default ``100 / w_min``) finds the first sample time where
+    the loop is unstable beyond rounding (:func:`stability_excess`); bisection then locates the
+    boundary to ``rtol``.  If no scanned ``Ts`` is unstable the result is ``inf`` (stable over
+    the whole scan).  Scanned sample times below the limit where stability cannot be decided
+    in double precision are reported, not hidden.
 
     Returns
     -------
     dict
         ``max_stable_sample_time`` [s] (or ``inf``), ``first_unstable_scanned``,
-        ``spectral_radius_below`` / ``_above`` (just below / above the limit), scan range.
+        ``spectral_radius_below`` / ``_above`` (just below / above the limit), scan range,
+        ``undecided_scanned`` (count) and ``undecided_range`` ([first, last] Ts or ``None``).
     """
     radii = np.abs(np.roots(controller.closed_loop_polynomial()))  # the design poles
     lo = ts_min or 1e-4 / radii.max()
     hi = ts_max or 100.0 / radii.min()
     grid = np.logspace(np.log10(lo), np.log10(hi), int(points_per_decade * np.log10(hi / lo)) + 2)
 
-    def rho(Ts):
+    def test(Ts):
         try:
             disc = discretize_controller(controller, Ts, method)
-            return spectral_radius(sampled_loop(disc, controller.n, controller.beta)[0])
+            return stability_excess(sampled_loop(disc, controller.n, controller.beta)[0], Ts)
         except (np.linalg.LinAlgError, ValueError):
-            return math.inf
+            return math.inf, 0.0
 
-    if rho(grid[0]) >= 1.0:
+    def unstable(Ts):
+        excess, tol = test(Ts)
+        return not excess <= tol
+
+    def rho(Ts):
+        return 1.0 + test(Ts)[0]
+
+    if unstable(grid[0]):
         raise ValueError(f"loop already unstable at the smallest scanned Ts = {grid[0]:.3g} s")
     first_bad = None
     prev = grid[0]
-    for Ts in grid[1:]:
-        if rho(Ts) >= 1.0:
+    undecided = []
+    for Ts in grid:
+        excess, tol = test(Ts)
+        if not excess <= tol:
             first_bad = Ts
             break
+        if excess >= -tol:
+            undecided.append(float(Ts))
         prev = Ts
-    out = {"method": method, "scheme": controller.scheme, "scan": [float(lo), float(hi)]}
+    out = {
+        "method": method,
+        "scheme": controller.scheme,
+        "scan": [float(lo), float(hi)],
+        "undecided_scanned": len(undecided),
+        "undecided_range": [undecided[0], undecided[-1]] if undecided else None,
+    }
     if first_bad is None:
         out.update(max_stable_sample_time=math.inf, first_unstable_scanned=None)
         return out
     a, b = prev, first_bad
     while (b - a) > rtol * a:
         mid = 0.5 * (a + b)
-        if rho(mid) < 1.0:
+        if not unstable(mid):
             a = mid
         else:
             b = mid

@@ -122,7 +122,15 @@ def _run_discrete(args):
                 indent=2,
             )
         )
-    elif math.isfinite(ts):
+        return 0
+    if r["undecided_scanned"]:
+        lo, hi = r["undecided_range"]
+        print(
+            f"note: for Ts in [{lo:.3g}, {hi:.3g}] s ({r['undecided_scanned']} scanned values) the "
+            "loop is marginal within double precision (|z| - 1 below rounding); it is not "
+            "called unstable there"
+        )
+    if math.isfinite(ts):
         print(
             f"{args.scheme}, {args.discretization}: the sampled loop on the nominal chain is "
             f"stable for every Ts < {ts:.6g} s (spectral radius "
