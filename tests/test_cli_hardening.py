@@ -159,7 +159,7 @@ def test_two_sweeps_into_one_folder_one_is_refused(tmp_path, capsys):
     import sys
 
     out = tmp_path / "s"
-    argv = ["sweep", "--beta-scales", "0.5:1.5:41", "--out", str(out)]
+    argv = ["sweep", "--beta-scales", "0.5:1.5:121", "--out", str(out)]  # 242 runs: seconds
     a = subprocess.Popen([sys.executable, "-m", "dobadrc", *argv, "--workers", "1"],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE)  # fmt: skip
     lock = out / ".dobadrc.lock"
@@ -171,7 +171,7 @@ def test_two_sweeps_into_one_folder_one_is_refused(tmp_path, capsys):
     assert a.returncode == 0
     rows = list(csv.DictReader((out / "sweep.csv").open()))
     summary = json.loads((out / "summary.json").read_text())
-    assert len(rows) == summary["runs"] == 82  # one consistent result
+    assert len(rows) == summary["runs"] == 242  # one consistent result
     assert sorted(p.name for p in out.iterdir()) == [".dobadrc.lock", "summary.json", "sweep.csv"]
 
 
