@@ -267,3 +267,14 @@ def test_stability_limit_at_small_eps_is_found_and_the_marginal_range_said(capsy
     out = capsys.readouterr().out
     assert "marginal within double precision" in out
     assert "stable for every Ts < 4.81" in out
+
+
+def test_a_cold_engine_cache_is_announced(tmp_path, capsys, monkeypatch):
+    import dobadrc.experiments.crane.reproduce as rep
+    from dobadrc.simulation.engines import engine_is_compiled
+
+    simulate(CraneScenario().to_scenario("dob_adrc"), record=False)
+    assert engine_is_compiled() is True  # numba wrote its index file next to the engine
+    monkeypatch.setattr(rep, "engine_is_compiled", lambda: False)  # as on a fresh install
+    assert main(["reproduce", "--out", str(tmp_path / "r"), "--no-sweep"]) == 0
+    assert "compiling the simulation engine (once" in capsys.readouterr().err

@@ -35,6 +35,20 @@ STATUS_TEXT = {
 }
 
 
+def engine_is_compiled():
+    """Whether numba's disk cache already holds the compiled engine (``None``: unknown).
+
+    A cold cache means the first run compiles the engine (tens of seconds, once); commands
+    say so instead of staying silent.
+    """
+    import os
+
+    try:
+        return os.path.exists(I.integrate_batch._cache._cache_file._index_path)
+    except AttributeError:  # numba's private layout changed: do not guess
+        return None
+
+
 def n_samples(setup) -> int:
     """Number of controller samples over ``[0, T)``."""
     sc = setup.scenario
