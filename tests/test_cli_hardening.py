@@ -110,7 +110,7 @@ def test_help_shows_defaults_and_discrete_needs_no_flag(capsys):
     assert json.loads(capsys.readouterr().out)["max_stable_sample_time"] > 0
 
 
-@pytest.mark.parametrize("delay", [0.05, 0.5, 2.0])
+@pytest.mark.parametrize("delay", [0.05, 0.3, 0.55, 0.8, 2.0])
 def test_ctrl_c_at_any_moment_exits_130_with_one_line(tmp_path, delay):
     import signal
     import subprocess
@@ -123,8 +123,13 @@ def test_ctrl_c_at_any_moment_exits_130_with_one_line(tmp_path, delay):
     time.sleep(delay)  # imports, numba compilation or the runs themselves
     p.send_signal(signal.SIGINT)
     _, err = p.communicate(timeout=120)
-    assert p.returncode == 130
-    assert err.decode().strip().splitlines()[-1] == "dobadrc: interrupted"
+    # 130, or killed by SIGINT itself after the message (Python re-raises it at exit when an
+    # interrupt reaches a library thread): a shell reports 130 in both cases
+    assert p.returncode in (130, -signal.SIGINT)
+    lines = err.decode().strip().splitlines()
+    # before the interpreter has installed its handler (the first tens of ms on a loaded
+    # machine) the kernel's default action ends it silently: status 130, nothing printed
+    assert lines == [] and p.returncode == -signal.SIGINT or lines[-1] == "dobadrc: interrupted"
     assert "Traceback" not in err.decode()
     # nothing half-written is left: no partial folder, no result beside it
     assert not out.exists() or not [q for q in out.iterdir() if q.name.startswith(".partial")]

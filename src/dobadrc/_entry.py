@@ -5,14 +5,32 @@ quietly."""
 from __future__ import annotations
 
 import os
+import signal
 import sys
+
+
+def _import_quietly():
+    """Import the command line and matplotlib with Ctrl-C held back until they are loaded: an
+    interrupt inside a C extension's initialisation (matplotlib's ft2font) leaves it half
+    built and aborts the interpreter at exit.  Returns ``main`` and whether Ctrl-C came."""
+    pending = []
+    old = signal.signal(signal.SIGINT, lambda signum, frame: pending.append(signum))
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        from .cli.main import main
+    finally:
+        signal.signal(signal.SIGINT, old)
+    return main, bool(pending)
 
 
 def run() -> None:
     """Entry point of the console script and of ``python -m dobadrc``."""
     try:
-        from .cli.main import main
-
+        main, interrupted = _import_quietly()
+        if interrupted:
+            raise KeyboardInterrupt
         code = main()
         sys.stdout.flush()
     except KeyboardInterrupt:
