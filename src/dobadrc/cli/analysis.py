@@ -4,7 +4,7 @@ the nominal chain."""
 from __future__ import annotations
 
 from .._json import json_safe
-from .common import UsageError, csv_text, float_list, save_figure, write_text
+from .common import UsageError, add_paper_tuning, csv_text, float_list, save_figure, write_text
 
 __all__ = ["add_bode", "add_discrete"]
 
@@ -13,15 +13,7 @@ def add_bode(sub):
     """Register the ``bode`` command on the sub-parsers ``sub``."""
     p = sub.add_parser("bode", help="Bode magnitudes of the sensitivity functions (Fig. 2)")
     p.add_argument("--order", type=int, required=True, help="plant order n >= 1")
-    p.add_argument("--wn", type=float, required=True, help="natural frequency [rad/s], > 0")
-    p.add_argument("--zeta", type=float, required=True, help="damping ratio, > 0")
-    p.add_argument("--eps", type=float, required=True, help="separation factor in (0, 1)")
-    p.add_argument(
-        "--eps-on",
-        choices=("observer", "controller"),
-        default="observer",
-        help="which polynomial gets the fast poles wn/eps",
-    )
+    add_paper_tuning(p, required=True)
     p.add_argument("--omega", type=float_list, help="comma-separated frequencies [rad/s]")
     p.add_argument("--wmin", type=float, default=1e-2, help="lowest frequency [rad/s]")
     p.add_argument("--wmax", type=float, default=1e3, help="highest frequency [rad/s]")
@@ -61,15 +53,7 @@ def add_discrete(sub):
         "the sampled loop is always stable.",
     )
     p.add_argument("--order", type=int, required=True, help="plant order n >= 1")
-    p.add_argument("--wn", type=float, required=True, help="natural frequency [rad/s], > 0")
-    p.add_argument("--zeta", type=float, required=True, help="damping ratio, > 0")
-    p.add_argument("--eps", type=float, required=True, help="separation factor in (0, 1)")
-    p.add_argument(
-        "--eps-on",
-        choices=("observer", "controller"),
-        default="observer",
-        help="which polynomial gets the fast poles wn/eps",
-    )
+    add_paper_tuning(p, required=True)
     p.add_argument(
         "--scheme",
         choices=("roeso_adrc", "dob_adrc", "leso_adrc", "pid"),

@@ -36,6 +36,19 @@ class Parser(argparse.ArgumentParser):
         raise UsageError(f"{self.prog}: {message}")
 
 
+def add_paper_tuning(p, required: bool) -> None:
+    """The paper's tuning flags (eq 16-17): ``--wn``, ``--zeta``, ``--eps``, ``--eps-on``."""
+    p.add_argument("--wn", type=float, required=required, help="natural frequency [rad/s], > 0")
+    p.add_argument("--zeta", type=float, required=required, help="damping ratio, > 0")
+    p.add_argument("--eps", type=float, required=required, help="separation factor in (0, 1)")
+    p.add_argument(
+        "--eps-on",
+        choices=("observer", "controller"),
+        default="observer",
+        help="which polynomial gets the fast poles wn/eps",
+    )
+
+
 def float_list(text: str) -> list[float]:
     """Comma-separated numbers."""
     try:

@@ -3,27 +3,11 @@
 from __future__ import annotations
 
 from .._json import json_safe
-from .common import UsageError
+from .common import UsageError, add_paper_tuning
 
-__all__ = ["add_design", "add_tuning_options", "controller_from_args"]
+__all__ = ["add_design", "controller_from_args"]
 
 SCHEME_CHOICES = ("roeso_adrc", "dob_adrc", "leso_adrc", "pid")
-
-
-def add_tuning_options(p, paper_required: bool = False) -> None:
-    """The tuning flags shared by ``design`` and the analysis commands."""
-    need = " (required)" if paper_required else ""
-    p.add_argument("--wn", type=float, help=f"natural frequency [rad/s], > 0{need}")
-    p.add_argument("--zeta", type=float, help=f"damping ratio, > 0{need}")
-    p.add_argument("--eps", type=float, help=f"separation factor in (0, 1){need}")
-    p.add_argument(
-        "--eps-on",
-        choices=("observer", "controller"),
-        default="observer",
-        help="which polynomial gets the fast poles wn/eps (default: %(default)s)",
-    )
-    p.add_argument("--wc", type=float, help="controller bandwidth [rad/s] (Gao): poles at -wc")
-    p.add_argument("--wo", type=float, help="observer bandwidth [rad/s] (Gao): poles at -wo")
 
 
 def add_design(sub):
@@ -39,7 +23,9 @@ def add_design(sub):
     p.add_argument("--scheme", choices=SCHEME_CHOICES, required=True)
     p.add_argument("--order", type=int, required=True, help="plant order n >= 1")
     p.add_argument("--beta", type=float, required=True, help="input gain of e^(n) = beta u + xi")
-    add_tuning_options(p)
+    add_paper_tuning(p, required=False)
+    p.add_argument("--wc", type=float, help="controller bandwidth [rad/s] (Gao): poles at -wc")
+    p.add_argument("--wo", type=float, help="observer bandwidth [rad/s] (Gao): poles at -wo")
     for k, h in (("kp", "proportional"), ("ki", "integral"), ("kd", "derivative")):
         p.add_argument(f"--{k}", type=float, help=f"pid: {h} gain (direct tuning)")
     p.add_argument("--tf", type=float, help="pid: derivative filter time constant [s]")

@@ -28,7 +28,6 @@ def add_run(sub):
 def _run(args):
     from ..design import SCHEMES
     from ..plants import PlantCompileWarning
-    from ..simulation import simulate
     from ..simulation.config import load_config
 
     if args.scheme is not None and args.scheme not in SCHEMES:
@@ -41,11 +40,13 @@ def _run(args):
     if args.scheme:
         sc = sc.with_scheme(args.scheme)
     with locked_output(args.out, stale=("signals.csv", "run.png", "summary.json")):
-        return _write_run(args, sc, simulate)
+        return _write_run(args, sc)
 
 
-def _write_run(args, sc, simulate):
+def _write_run(args, sc):
     """Simulate ``sc`` and write the three files of ``dobadrc run`` into ``args.out``."""
+    from ..simulation import simulate
+
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         res = simulate(sc, args.engine)
