@@ -125,7 +125,7 @@ def test_ctrl_c_at_any_moment_exits_130_with_one_line(tmp_path, delay):
     _, err = p.communicate(timeout=120)
     # 130, or killed by SIGINT itself after the message (Python re-raises it at exit when an
     # interrupt reaches a library thread): a shell reports 130 in both cases
-    assert p.returncode in (130, -signal.SIGINT)
+    assert p.returncode in (130, -signal.SIGINT), err.decode()[-2000:]
     lines = err.decode().strip().splitlines()
     # before the interpreter has installed its handler (the first tens of ms on a loaded
     # machine) the kernel's default action ends it silently: status 130, nothing printed
@@ -133,6 +133,38 @@ def test_ctrl_c_at_any_moment_exits_130_with_one_line(tmp_path, delay):
     assert "Traceback" not in err.decode()
     # nothing half-written is left: no partial folder, no result beside it
     assert not out.exists() or not [q for q in out.iterdir() if q.name.startswith(".partial")]
+
+
+def test_interrupt_turned_into_a_library_error_is_an_interrupt(monkeypatch, capsys):
+    # numba, interrupted inside a compilation, raises RuntimeError("no compiled object yet")
+    # while handling the KeyboardInterrupt (seen in CI): still "interrupted", status 130
+    import argparse
+    import importlib
+
+    cli_main = importlib.import_module("dobadrc.cli.main")  # the module (cli re-exports main)
+
+    def compile_interrupted(args):
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt:
+            raise RuntimeError("no compiled object yet") from None
+
+    def fails(args):
+        raise RuntimeError("a real bug")
+
+    class Parser:
+        func = None
+
+        def parse_args(self, argv):
+            return argparse.Namespace(func=self.func)
+
+    monkeypatch.setattr(cli_main, "build_parser", Parser)
+    Parser.func = staticmethod(compile_interrupted)
+    assert cli_main.main([]) == 130
+    assert capsys.readouterr().err.strip() == "dobadrc: interrupted"
+    Parser.func = staticmethod(fails)
+    with pytest.raises(RuntimeError, match="a real bug"):  # bugs are not hidden
+        cli_main.main([])
 
 
 def test_closed_pipe_ends_quietly():

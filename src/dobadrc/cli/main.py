@@ -72,13 +72,31 @@ def main(argv=None) -> int:
         return 2
     except BrokenPipeError:
         raise  # the console script ends quietly (dobadrc._entry)
-    except (ValueError, OSError) as exc:
-        msg = str(exc).replace("\n", " ") or type(exc).__name__
-        print(f"dobadrc: error: {msg}", file=sys.stderr)
-        return 2
     except KeyboardInterrupt:
         print("dobadrc: interrupted", file=sys.stderr)
         return 130
+    except Exception as exc:
+        if interrupted_by(exc):
+            # Ctrl-C inside a library that turned it into its own error (numba, when the
+            # interrupt lands in a compilation, raises "no compiled object yet")
+            print("dobadrc: interrupted", file=sys.stderr)
+            return 130
+        if not isinstance(exc, (ValueError, OSError)):
+            raise
+        msg = str(exc).replace("\n", " ") or type(exc).__name__
+        print(f"dobadrc: error: {msg}", file=sys.stderr)
+        return 2
+
+
+def interrupted_by(exc: BaseException) -> bool:
+    """Whether a KeyboardInterrupt is in ``exc``'s chain of causes and contexts."""
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return False
 
 
 if __name__ == "__main__":  # pragma: no cover
