@@ -307,11 +307,15 @@ def test_stability_limit_at_small_eps_is_found_and_the_marginal_range_said(capsy
 
 
 def test_a_cold_engine_cache_is_announced(tmp_path, capsys, monkeypatch):
-    import dobadrc.experiments.crane.reproduce as rep
-    from dobadrc.simulation.engines import engine_is_compiled
+    import dobadrc.simulation.engines as engines
 
     simulate(CraneScenario().to_scenario("dob_adrc"), record=False)
-    assert engine_is_compiled() is True  # numba wrote its index file next to the engine
-    monkeypatch.setattr(rep, "engine_is_compiled", lambda: False)  # as on a fresh install
-    assert main(["reproduce", "--out", str(tmp_path / "r"), "--no-sweep"]) == 0
-    assert "compiling the simulation engine (once" in capsys.readouterr().err
+    assert engines.engine_is_compiled() is True  # numba wrote its index file by the engine
+    assert engines.compile_notice("fast") is None
+    monkeypatch.setattr(engines, "engine_is_compiled", lambda: False)  # as on a fresh install
+    assert engines.compile_notice("reference") is None  # the reference engine compiles nothing
+    for argv in (["reproduce", "--out", str(tmp_path / "r"), "--no-sweep"],
+                 ["sweep", "--scheme", "dob_adrc", "--beta-scales", "1", "--out",
+                  str(tmp_path / "s")]):  # fmt: skip
+        assert main(argv) == 0
+        assert "compiling the simulation engine (once" in capsys.readouterr().err

@@ -4,8 +4,18 @@ ranges, atomic writes."""
 from __future__ import annotations
 
 import argparse
+import sys
 
-__all__ = ["UsageError", "Parser", "float_list", "pair", "write_text", "save_figure", "csv_text"]
+__all__ = [
+    "UsageError",
+    "Parser",
+    "float_list",
+    "pair",
+    "write_text",
+    "save_figure",
+    "csv_text",
+    "say_if_compiling",
+]
 
 
 class UsageError(Exception):
@@ -144,3 +154,11 @@ def save_figure(fig, path: str) -> None:
         _atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=120, format="png"))
     finally:
         plt.close(fig)
+
+
+def say_if_compiling(engine: str) -> None:
+    """One line on stderr when the coming run compiles the fast engine (cold numba cache)."""
+    from ..simulation.engines import compile_notice
+
+    if notice := compile_notice(engine):
+        print(f"dobadrc: {notice}", file=sys.stderr, flush=True)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import sys
 
+from .common import say_if_compiling
+
 __all__ = ["add_compare"]
 
 
@@ -37,6 +39,8 @@ def _run_compare(args):
         if not args.quiet:
             print(msg, file=sys.stderr, flush=True)
 
+    if not args.quiet:
+        say_if_compiling(settings.engine)
     result = run_compare(args.out, settings, log)
     print(
         f"compare: {len(result.rows)} rows in {args.out}/compare.csv; report {args.out}/report.md"

@@ -10,7 +10,7 @@ import numpy as np
 
 from .._json import json_safe
 from .._outdir import locked_output
-from .common import UsageError, save_figure, write_text
+from .common import UsageError, save_figure, say_if_compiling, write_text
 
 __all__ = ["add_run"]
 
@@ -47,6 +47,7 @@ def _write_run(args, sc):
     """Simulate ``sc`` and write the three files of ``dobadrc run`` into ``args.out``."""
     from ..simulation import simulate
 
+    say_if_compiling(args.engine)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         res = simulate(sc, args.engine)

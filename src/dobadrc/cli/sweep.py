@@ -12,7 +12,7 @@ import numpy as np
 
 from .._json import json_safe
 from .._outdir import locked_output
-from .common import UsageError, write_text
+from .common import UsageError, say_if_compiling, write_text
 from .reproduce import add_sampling_options, scenario_from_args
 
 __all__ = ["add_sweep"]
@@ -118,6 +118,7 @@ def _run_sweep(args):
     with locked_output(args.out, stale=("sweep.csv", "summary.json")):
         if not os.access(args.out, os.W_OK):
             raise UsageError(f"output folder {args.out} is not writable")
+        say_if_compiling(args.engine)
         t0 = time.perf_counter()
         common = dict(
             engine=args.engine, workers=args.workers, csv_path=os.path.join(args.out, "sweep.csv")

@@ -49,6 +49,14 @@ def engine_is_compiled():
         return None
 
 
+def compile_notice(engine: str = "fast") -> str | None:
+    """The line a command prints before its first run when that run will compile the fast
+    engine (a cold numba cache: a fresh install); ``None`` otherwise."""
+    if engine == "fast" and engine_is_compiled() is False:
+        return "compiling the simulation engine (once: numba keeps it on disk; 20-60 s)"
+    return None
+
+
 def n_samples(setup) -> int:
     """Number of controller samples over ``[0, T)``."""
     sc = setup.scenario

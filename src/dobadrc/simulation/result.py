@@ -114,9 +114,11 @@ class SimulationResult:
         """Named time series (requires ``record=True``).
 
         Keys: ``t`` [s]; every plant state and input by its name; per channel ``<name>.y``,
-        ``.r``, ``.e`` (output units), ``.u`` (controller command), ``.ff`` (feedforward),
-        ``.input`` (total applied input, disturbances included) and the controller's
-        estimates ``.<estimate>`` (e.g. ``.z``, ``.z_do``, ``.zeta_hat``).
+        ``.r``, ``.e`` (output units), ``.u`` (feedback command), ``.ff`` (feedforward
+        ``ff r^(n)``), ``.command`` (what the controller sends: ``.ff + .u``, after the
+        limits in sampled runs), ``.input`` (the plant input the channel drives, as applied:
+        disturbances injected there included) and the controller's estimates
+        ``.<estimate>`` (e.g. ``.z``, ``.z_do``, ``.zeta_hat``).
         """
         if self.states is None:
             raise ValueError("this run was not recorded (use record=True)")
@@ -136,6 +138,7 @@ class SimulationResult:
         E = np.empty((n, nch))
         V = np.empty((n, nch))
         R = np.empty((n, nch))
+        RN = np.empty((n, nch))
         Ts = sc.sample_time
         from .engines import sc_reference
 
@@ -151,7 +154,7 @@ class SimulationResult:
             else:
                 loop_rhs_arrays(float(t), s, np.empty(s.size), f, h, st.shared, st.run, w)
             U[k], Y[k], E[k], V[k] = w.u, w.y, w.e, w.v
-            R[k] = [sc_reference(st, t, c, view)[0] for c in range(nch)]
+            R[k], RN[k] = np.array([sc_reference(st, t, c, view) for c in range(nch)]).T
         out = {"t": self.t}
         for i, name in enumerate(pl.states):
             out[name] = self.states[:, i]
@@ -163,6 +166,8 @@ class SimulationResult:
             out[f"{name}.r"] = R[:, c]
             out[f"{name}.e"] = E[:, c]
             out[f"{name}.u"] = V[:, c]
+            out[f"{name}.ff"] = st.run.ff[c] * RN[:, c]
+            out[f"{name}.command"] = out[f"{name}.ff"] + V[:, c]
             out[f"{name}.input"] = U[:, ch.input]
             lin = real[c]
             xc = self.states[:, st.run.off[c] : st.run.off[c + 1]]

@@ -72,6 +72,22 @@ def test_limits_are_respected_and_recorded():
     assert summ["sample_time"] == 1e-3 and summ["voltage_limit"] == [640.0, 8.0]
     assert summ["discretization"] == "tustin"
     assert np.all(np.isfinite(s["E1"]))
+    # the command a channel sends is the held total, ff r^(n) + u (force injection: it is
+    # also what the plant gets)
+    np.testing.assert_allclose(s["y2.command"], s["E1"], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(s["y2.command"], s["y2.ff"] + s["y2.u"], rtol=0, atol=1e-9)
+
+
+def test_command_and_applied_input_differ_by_the_injected_voltage():
+    # voltage injection (SPEC, Disturbances): E2 as applied = command + d_E2(t), with d an
+    # exogenous signal: the same for two different controllers, and absent from the command
+    sc = Scenario(disturbance="voltage")
+    d = {}
+    for scheme in ("roeso_adrc", "dob_adrc"):
+        s = simulate(sc, scheme).signals()
+        d[scheme] = s["y1.input"] - s["y1.command"]
+    assert np.max(np.abs(d["roeso_adrc"])) > 0.1
+    np.testing.assert_allclose(d["roeso_adrc"], d["dob_adrc"], rtol=0, atol=1e-9)
 
 
 @pytest.mark.parametrize("scheme", SCHEMES)

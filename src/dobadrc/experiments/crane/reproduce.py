@@ -27,7 +27,7 @@ import numpy as np
 
 from ..._json import json_safe
 from ...simulation import build, grid_points, run_sweep
-from ...simulation.engines import engine_is_compiled
+from ...simulation.engines import compile_notice
 from ...simulation.plotting import plot_channels
 from .._output import output_folder
 from .fig5 import fig5_comparison, fig5_paragraph, plot_robustness
@@ -139,8 +139,8 @@ def reproduce(
     for s in SCHEMES:  # every size and setting checked before the folder is touched
         build(scenario.to_scenario(s))
     with output_folder(out_dir, OUTPUTS) as tmp:
-        if engine == "fast" and engine_is_compiled() is False:
-            log("compiling the simulation engine (once: numba keeps it on disk; 20-60 s)")
+        if notice := compile_notice(engine):
+            log(notice)
         nominal = {s: simulate_crane(scenario, s, engine) for s in SCHEMES}
         worst, conv = _convergence(scenario, SCHEMES, nominal)
         if math.isfinite(worst):
