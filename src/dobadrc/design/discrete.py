@@ -25,9 +25,11 @@ Methods (:func:`discretize`):
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import LinAlgWarning
 from scipy.signal import cont2discrete
 
 from .._validation import check_positive
@@ -136,7 +138,23 @@ def discretize(
                 raise ValueError(f"prewarp frequency must satisfy w0*Ts < pi (got {w0 * Ts:.3g})")
             T_eff = 2.0 * math.tan(w0 * Ts / 2.0) / w0
         m = "zoh" if method == "zoh" else "bilinear"
-        Phi, Gam, Cd, Dd, _ = cont2discrete((A, B, C, D), T_eff, method=m)
+        try:
+            with np.errstate(over="raise", invalid="raise"), warnings.catch_warnings():
+                warnings.simplefilter("error", LinAlgWarning)  # tustin's solve, near singular
+                Phi, Gam, Cd, Dd, _ = cont2discrete((A, B, C, D), T_eff, method=m)
+        except (FloatingPointError, LinAlgWarning):
+            Phi = None
+    if Phi is None or not all(np.all(np.isfinite(M)) for M in (Phi, Gam, Cd, Dd)):
+        # e.g. exp(A Ts) of a controller whose poles times Ts are ~1e30: scaling and squaring
+        # overflows, and no sample time makes such a controller meaningful
+        rho = float(np.max(np.abs(np.linalg.eigvals(A)))) if A.size else 0.0
+        big = max(float(np.max(np.abs(M), initial=0.0)) for M in (A, B, C, D))
+        raise ValueError(
+            f"the {method} discretisation of {sys.name} cannot be evaluated in double "
+            "precision (overflow or a near-singular solve; "
+            f"Ts = {Ts:g} s, controller poles up to {rho:.3g} rad/s, matrix entries up to "
+            f"{big:.3g}); lower the bandwidths, beta or the sample time"
+        )
     return DiscreteSystem(
         np.asarray(Phi),
         np.asarray(Gam),

@@ -183,6 +183,11 @@ def _chain_functions(n: int):
     return f_into
 
 
+#: highest order of :func:`chain`: at n = 25 the DOB+ADRC sensitivities (degree 75) already
+#: exceed the rounding bound of :func:`dobadrc.analysis.frequency.evaluate_checked`
+MAX_CHAIN_ORDER = 20
+
+
 def chain(n: int = 2, beta: float = 1.0, x0=None) -> Plant:
     """The integrator chain of eq 2, ``y^(n) = beta u + xi`` (order ``n``).
 
@@ -193,6 +198,11 @@ def chain(n: int = 2, beta: float = 1.0, x0=None) -> Plant:
     from .._validation import check_order
 
     n = check_order(n, "chain order n")
+    if n > MAX_CHAIN_ORDER:
+        raise ValueError(
+            f"chain order n must be <= {MAX_CHAIN_ORDER} (got {n}): the design polynomials "
+            "of higher orders cannot be evaluated in double precision"
+        )
     f_into = _chain_functions(n)
 
     def equilibrium(y, p, driven):

@@ -135,6 +135,13 @@ def _system(controller):
     return controller.system()
 
 
+def _discretized(controller, Ts, ch, k):
+    try:
+        return discretize_controller(controller, Ts, ch.discretization)
+    except ValueError as exc:
+        raise ValueError(f"channel {ch.name or k}: {exc}") from None
+
+
 def build(sc) -> RunSetup:
     """Design every channel's controller and pack the scenario for the engines."""
     sh, breaks = _shared(sc)
@@ -143,8 +150,8 @@ def build(sc) -> RunSetup:
     discrete = None
     if sc.sample_time is not None:
         discrete = tuple(
-            discretize_controller(c, sc.sample_time, ch.discretization)
-            for c, ch in zip(ctrls, sc.channels, strict=True)
+            _discretized(c, sc.sample_time, ch, k)
+            for k, (c, ch) in enumerate(zip(ctrls, sc.channels, strict=True))
         )
     nch = len(ctrls)
     sizes = [s.nstates for s in systems]

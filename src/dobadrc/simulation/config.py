@@ -85,6 +85,21 @@ def _number(v, field, positive=False):
     return float(v)
 
 
+def _kind(d, field, default=None):
+    """``d["kind"]`` as a string (``default`` when absent)."""
+    v = d.get("kind", default)
+    if not isinstance(v, str):
+        raise _err(f"{field}.kind" if field else "kind", f"must be a string (got {v!r})")
+    return v
+
+
+def _vector(v, field):
+    """A non-empty list of finite numbers, as a float array."""
+    if not isinstance(v, list) or not v:
+        raise _err(field, f"must be a non-empty list of numbers (got {v!r})")
+    return np.array([_number(x, field) for x in v])
+
+
 def _index(v, field):
     if isinstance(v, bool) or not isinstance(v, int) or v < 0:
         raise _err(field, f"must be an index >= 0 (got {v!r})")
@@ -118,11 +133,15 @@ def _load_module(pl, base_dir):
 
 def _plant(pl, base_dir, need_inputs=1) -> Plant:
     pl = _table(pl, "plant")
-    kind = pl.get("kind")
+    kind = _kind(pl, "plant")
     params = _table(pl.get("params", {}), "plant.params")
     for k, v in params.items():
         _number(v, f"plant.params.{k}")
     x0 = pl.get("x0")
+    if x0 is not None:
+        x0 = _vector(x0, "plant.x0")
+    if not isinstance(pl.get("name", ""), str):
+        raise _err("plant.name", f"must be a string (got {pl['name']!r})")
     if kind == "python":
         _unknown(pl, {"kind", "file", "module", "rhs", "output", "x0", "params", "name"}, "plant")
         mod = _load_module(pl, base_dir)
@@ -176,8 +195,11 @@ def _plant(pl, base_dir, need_inputs=1) -> Plant:
                 raise _err("plant.params", str(exc)) from None
         kw = {} if x0 is None else {"x0": x0}
         if kind == "chain":
-            kw["n"] = pl.get("order", 2)
-        plant = BUILTIN[kind](**kw)
+            kw["n"] = _index(pl.get("order", 2), "plant.order")
+        try:
+            plant = BUILTIN[kind](**kw)
+        except ValueError as exc:
+            raise _err("plant", str(exc)) from None
         try:
             plant.params = plant.with_params(**params)
         except ValueError as exc:
@@ -205,7 +227,7 @@ def _count_inputs(f, x0, p):
 
 def _reference(d, field):
     d = _table(d, field)
-    kind = d.get("kind", "bezier")
+    kind = _kind(d, field, "bezier")
     if kind == "bezier":
         _unknown(d, {"kind", "initial", "final", "t0", "tf", "r"}, field)
         kw = {k: _number(d[k], f"{field}.{k}") for k in ("initial", "final", "t0", "tf") if k in d}
@@ -291,7 +313,7 @@ def _channel(d, k):
 def _disturbance(d, k):
     f = f"disturbance[{k}]"
     d = _table(d, f)
-    kind = d.get("kind")
+    kind = _kind(d, f, "")
     if kind not in _DIST:
         raise _err(f"{f}.kind", f"must be one of {', '.join(_DIST)} (got {kind!r})")
     _unknown(d, {"input", "kind", *_DIST[kind]}, f)

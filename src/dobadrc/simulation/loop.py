@@ -49,8 +49,8 @@ class SolverSettings:
     def __post_init__(self):
         for name in ("rtol", "atol", "output_dt"):
             v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not v > 0:
-                raise ValueError(f"solver {name} must be a number > 0 (got {v!r})")
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 < v < math.inf:
+                raise ValueError(f"solver {name} must be a finite number > 0 (got {v!r})")
         if not isinstance(self.max_steps, int) or self.max_steps < 1:
             raise ValueError(f"solver max_steps must be an integer >= 1 (got {self.max_steps!r})")
         if self.norm_size is not None and (
@@ -159,8 +159,11 @@ class Channel:
         if self.eps_on not in ("observer", "controller"):
             raise ValueError(f"channel eps_on must be observer or controller ({self.eps_on!r})")
         b = self.beta_scale
-        if isinstance(b, bool) or not isinstance(b, (int, float)) or not b > 0:
-            raise ValueError(f"channel beta_scale must be a number > 0 (got {b!r})")
+        if isinstance(b, bool) or not isinstance(b, (int, float)) or not 0 < b < math.inf:
+            raise ValueError(f"channel beta_scale must be a finite number > 0 (got {b!r})")
+        beta = self.controller.beta if self.controller is not None else self.beta
+        if beta is not None and not math.isfinite(b * beta):
+            raise ValueError(f"channel beta_scale * beta overflows ({b!r} * {beta!r})")
         ff = self.feedforward
         if not isinstance(ff, bool) and not (isinstance(ff, (int, float)) and math.isfinite(ff)):
             raise ValueError(f"channel feedforward must be true, false or a gain (got {ff!r})")
@@ -198,6 +201,8 @@ class Channel:
             return -math.inf, math.inf
         if isinstance(lim, (int, float)):
             return -float(lim), float(lim)
+        if not hasattr(lim, "__len__") or len(lim) != 2:
+            raise ValueError(f"channel limit must be a number L or a pair (lo, hi) (got {lim!r})")
         lo, hi = lim
         return float(lo), float(hi)
 

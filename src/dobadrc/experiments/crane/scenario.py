@@ -153,6 +153,7 @@ class CraneScenario:
         _check_number("table_dt", self.table_dt, positive=True)
         if self.sample_time is not None:
             _check_number("sample_time", self.sample_time, positive=True)
+            _check_number("T", self.T)
             if self.sample_time > self.T:
                 raise ValueError("scenario field sample_time: must not exceed T")
         _check_choice("discretization", self.discretization, DISCRETIZATIONS)
