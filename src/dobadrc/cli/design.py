@@ -5,7 +5,7 @@ from __future__ import annotations
 from .._json import json_safe
 from .common import UsageError, add_paper_tuning
 
-__all__ = ["add_design", "controller_from_args"]
+__all__ = ["add_controller_flags", "add_design", "controller_from_args"]
 
 SCHEME_CHOICES = ("roeso_adrc", "dob_adrc", "leso_adrc", "pid")
 
@@ -20,17 +20,25 @@ def add_design(sub):
         "e^(n) = beta u + xi, and its state space (inputs e, u_applied). Tune with the "
         "paper's --wn/--zeta/--eps, Gao's --wc/--wo, or (pid) --kp/--ki/--kd/--tf.",
     )
-    p.add_argument("--scheme", choices=SCHEME_CHOICES, required=True)
-    p.add_argument("--order", type=int, required=True, help="plant order n >= 1")
-    p.add_argument("--beta", type=float, required=True, help="input gain of e^(n) = beta u + xi")
+    add_controller_flags(p, required=True)
+    p.add_argument("--json", action="store_true", help="print a JSON object")
+    p.set_defaults(func=_run_design)
+
+
+def add_controller_flags(p, required: bool) -> None:
+    """``--scheme``, ``--order``, ``--beta`` and the three tunings (the paper's, Gao's, PID
+    gains) that :func:`controller_from_args` reads."""
+    p.add_argument("--scheme", choices=SCHEME_CHOICES, required=required)
+    p.add_argument("--order", type=int, required=required, help="plant order n >= 1")
+    p.add_argument(
+        "--beta", type=float, required=required, help="input gain of e^(n) = beta u + xi"
+    )
     add_paper_tuning(p, required=False)
     p.add_argument("--wc", type=float, help="controller bandwidth [rad/s] (Gao): poles at -wc")
     p.add_argument("--wo", type=float, help="observer bandwidth [rad/s] (Gao): poles at -wo")
     for k, h in (("kp", "proportional"), ("ki", "integral"), ("kd", "derivative")):
         p.add_argument(f"--{k}", type=float, help=f"pid: {h} gain (direct tuning)")
     p.add_argument("--tf", type=float, help="pid: derivative filter time constant [s]")
-    p.add_argument("--json", action="store_true", help="print a JSON object")
-    p.set_defaults(func=_run_design)
 
 
 def controller_from_args(args, scheme: str | None = None):

@@ -14,6 +14,7 @@ from .common import Parser, UsageError
 from .compare import add_compare
 from .crane import add_crane
 from .design import add_design
+from .export_c import add_export_c
 from .reproduce import add_reproduce
 from .run import add_run
 from .sweep import add_sweep
@@ -29,6 +30,7 @@ _COMMANDS = [
     add_sweep,
     add_run,
     add_compare,
+    add_export_c,
 ]
 
 

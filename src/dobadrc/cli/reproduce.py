@@ -5,6 +5,7 @@ from __future__ import annotations
 import sys
 
 from .common import UsageError, pair
+from .export_c import add_pil_options
 
 __all__ = ["add_reproduce", "add_sampling_options", "scenario_from_args"]
 
@@ -83,6 +84,7 @@ def add_reproduce(sub):
     p.add_argument("--sweep-points", type=int, default=21, help="beta scales in [0.5, 1.5]")
     p.add_argument("--engine", choices=("fast", "reference"), default="fast")
     add_sampling_options(p)
+    add_pil_options(p)
     p.set_defaults(func=_run_reproduce)
 
 
@@ -92,6 +94,8 @@ def _run_reproduce(args):
     if args.sweep_points < 1:
         raise UsageError("--sweep-points must be >= 1")
     sc = scenario_from_args(args)
+    if args.controller_c and sc.sample_time is None:
+        raise UsageError("--controller-c needs sampled-data controllers: give --sample-time")
     summary = reproduce(
         args.out,
         sc,
@@ -99,6 +103,8 @@ def _run_reproduce(args):
         sweep_points=args.sweep_points,
         engine=args.engine,
         log=lambda m: print(m, file=sys.stderr),
+        controller_c=args.controller_c,
+        c_real="float" if args.c_float else "double",
     )
     nom = summary["nominal"]
     print(f"{'scheme':<12s}{'ISE_y1':>14s}{'ISE_y2':>14s}  stable  reached target")
@@ -109,6 +115,10 @@ def _run_reproduce(args):
             f"{s:<12s}{r['ISE_y1']:14.6g}{r['ISE_y2']:14.6g}  {str(r['stable']):6s}  "
             f"{r['reached_target']}{note}"
         )
+    for s, r in summary.get("processor_in_the_loop", {}).items():
+        print(f"processor-in-the-loop {s}: ISE with the compiled C equals the Python "
+              f"controllers' to {r['max_relative_ISE_difference']:.1e} relative "
+              f"({r['real']}; reference engine)")  # fmt: skip
     conv = summary["convergence"]["max_relative_ISE_change"]
     conv = "not assessed (a run did not complete)" if conv is None or conv != conv else (
         f"converged to {conv:.1e} relative"

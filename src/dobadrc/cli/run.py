@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import sys
 import warnings
 
 import numpy as np
@@ -11,6 +12,7 @@ import numpy as np
 from .._json import json_safe
 from .._outdir import locked_output
 from .common import UsageError, save_figure, say_if_compiling, write_text
+from .export_c import add_pil_options
 
 __all__ = ["add_run"]
 
@@ -22,6 +24,7 @@ def add_run(sub):
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--engine", choices=("fast", "reference"), default="fast")
     p.add_argument("--scheme", help="set every channel's scheme (roeso_adrc, dob_adrc)")
+    add_pil_options(p)
     p.set_defaults(func=_run)
 
 
@@ -36,7 +39,7 @@ def _run(args):
         warnings.simplefilter("always", PlantCompileWarning)
         sc = load_config(args.config)
     for w in caught:
-        print(f"dobadrc: warning: {w.message}", file=__import__("sys").stderr)
+        print(f"dobadrc: warning: {w.message}", file=sys.stderr)
     if args.scheme:
         sc = sc.with_scheme(args.scheme)
     with locked_output(args.out, stale=("signals.csv", "run.png", "summary.json")):
@@ -47,11 +50,23 @@ def _write_run(args, sc):
     """Simulate ``sc`` and write the three files of ``dobadrc run`` into ``args.out``."""
     from ..simulation import simulate
 
-    say_if_compiling(args.engine)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        res = simulate(sc, args.engine)
+    pil = None
+    if args.controller_c:
+        from ..codegen import compare_pil
+
+        if sc.sample_time is None:
+            raise UsageError("--controller-c needs sampled-data channels (sample_time)")
+        print("dobadrc: processor-in-the-loop: compiling the C controllers, running the loop "
+              "with them and with the Python ones (reference engine)", file=sys.stderr)  # fmt: skip
+        pil, res = compare_pil(sc, args.controller_c, "float" if args.c_float else "double", True)
+    else:
+        say_if_compiling(args.engine)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            res = simulate(sc, args.engine)
     summary = res.summary()
+    if pil is not None:
+        summary["processor_in_the_loop"] = pil
     summary["t_final"] = sc.t_final
     summary["plant"] = sc.plant.name
     sig = res.signals()
@@ -62,5 +77,8 @@ def _write_run(args, sc):
     save_figure(res.plot(), os.path.join(args.out, "run.png"))
     write_text(os.path.join(args.out, "summary.json"), json.dumps(json_safe(summary), indent=2))
     ch = ", ".join(f"ISE_{k} = {v['ISE']:.6g}" for k, v in summary["channels"].items())
+    if pil is not None:
+        ch += (f"; compiled C ({pil['real']}) equals the Python controllers to "
+               f"{pil['max_relative_ISE_difference']:.1e} relative in ISE")  # fmt: skip
     print(f"{res.status}; stable {res.stable}; engine {res.engine}; {ch}; wrote {args.out}/")
     return 0

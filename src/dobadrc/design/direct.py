@@ -199,6 +199,11 @@ def discretize_controller(
             f"discretization must be one of {', '.join(DISCRETIZATIONS)} (got {method!r})"
         )
     if method == "direct":
+        if getattr(controller, "tuning", None) is None:
+            raise ValueError(
+                f"the direct z-domain design exists for the observer-based schemes only "
+                f"({controller.scheme} has none): use zoh, tustin or euler"
+            )
         return direct_design(
             controller.scheme,
             controller.n,

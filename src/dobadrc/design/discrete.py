@@ -34,7 +34,7 @@ from scipy.signal import cont2discrete
 
 from .._validation import check_positive
 from .linear import LinearSystem
-from .sample_step import sample_bounds, sample_step, solve_limited
+from .sample_step import run_samples, sample_bounds, sample_step, solve_limited
 
 __all__ = [
     "DISCRETIZATIONS",
@@ -302,3 +302,17 @@ class DiscreteController:
         self.x = x_next
         self.u_prev = float(u_app)
         return float(u_cmd)
+
+    def run(self, e) -> np.ndarray:
+        """Step through the sequence ``e`` (one entry per sample): the commands, as a loop of
+        :meth:`step` would return them (same arithmetic, compiled); the state advances."""
+        E = np.ascontiguousarray(e, dtype=float).ravel()
+        S = self.system
+        x = self.x.copy()
+        U, _, u_prev, pending = run_samples(
+            S.Phi, S.Gamma, np.ascontiguousarray(S.C[0]), np.ascontiguousarray(S.D[0]), x, E,
+            self.u_min, self.u_max, self.rate, self.Ts, self.u_prev, self.pending,
+            self.delay, self.observer_input == "command",
+        )  # fmt: skip
+        self.x, self.u_prev, self.pending = x, float(u_prev), float(pending)
+        return U

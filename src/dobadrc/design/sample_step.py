@@ -13,8 +13,9 @@ the (clipped) pending command of the previous sample.  Plain arithmetic: numba c
 from __future__ import annotations
 
 import numba
+import numpy as np
 
-__all__ = ["sample_bounds", "sample_step", "solve_limited"]
+__all__ = ["run_samples", "sample_bounds", "sample_step", "solve_limited"]
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
@@ -60,3 +61,27 @@ def sample_step(Phi, Gam, C, D, x, x_next, n, e, lo, hi, pending, delay, obs_cmd
             acc += Phi[i, j] * x[j]
         x_next[i] = acc
     return u_cmd, u_app, pending
+
+
+_bounds_jit = numba.njit(cache=True, inline="always", error_model="numpy")(sample_bounds)
+_step_jit = numba.njit(cache=True, inline="always", error_model="numpy")(sample_step)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def run_samples(Phi, Gam, C, D, x, E, u_lo, u_hi, rate, Ts, u_prev, pending, delay, obs_cmd):
+    """Many samples in a row: :func:`sample_bounds` then :func:`sample_step` per entry of
+    ``E`` (what a loop of ``DiscreteController.step(e)`` does, compiled).  Updates ``x`` in
+    place; returns ``(u_cmd, u_app, u_prev, pending)`` (arrays, then the final scalars)."""
+    n = x.size
+    m = E.size
+    U = np.empty(m)
+    A = np.empty(m)
+    x_next = np.empty(n)
+    for k in range(m):
+        lo, hi = _bounds_jit(u_lo, u_hi, rate, Ts, u_prev, 0.0)
+        U[k], A[k], pending = _step_jit(Phi, Gam, C, D, x, x_next, n, E[k], lo, hi, pending,
+                                        delay, obs_cmd)  # fmt: skip
+        for i in range(n):
+            x[i] = x_next[i]
+        u_prev = A[k]
+    return U, A, u_prev, pending

@@ -218,7 +218,19 @@ def _solve(rhs, a, b, s, rtol, atol, record, bounds):
         )  # fmt: skip
 
 
-def _run_reference(setup, record, rtol, atol):
+def discrete_controllers(setup) -> list:
+    """The per-channel :class:`~dobadrc.design.DiscreteController` a sampled run steps
+    (delay and observer input of the channel; its limits act on the total input, so the
+    engine passes them per sample)."""
+    from ..design.discrete import DiscreteController
+
+    return [
+        DiscreteController(d, delay=ch.delay, observer_input=ch.observer_input)
+        for d, ch in zip(setup.discrete, setup.scenario.channels, strict=True)
+    ]
+
+
+def _run_reference(setup, record, rtol, atol, controllers=None):
     sc = setup.scenario
     rhs, counter, w = _rhs_callable(setup)
     rhs, last_t = _budgeted(rhs, counter, sc.solver.max_steps)
@@ -229,13 +241,9 @@ def _run_reference(setup, record, rtol, atol):
     nk = n_samples(setup) if setup.sampled else 0
     holds = np.zeros((nk, setup.nch, 2)) if setup.sampled else None
     if setup.sampled:
-        from ..design.discrete import DiscreteController
         from ..design.sample_step import sample_bounds
 
-        ctrl = [
-            DiscreteController(d, delay=ch.delay, observer_input=ch.observer_input)
-            for d, ch in zip(setup.discrete, sc.channels, strict=True)
-        ]
+        ctrl = discrete_controllers(setup) if controllers is None else list(controllers)
         Ts = sc.sample_time
         E_prev = np.zeros(setup.nch)
         view = make_view_py(setup.shared, setup.run, make_work(setup.shared, setup.run.ns))
@@ -295,7 +303,9 @@ def sc_reference(setup, t, c, v=None):
     )  # fmt: skip
 
 
-def simulate(scenario, engine="fast", record=True, rtol=None, atol=None) -> SimulationResult:
+def simulate(
+    scenario, engine="fast", record=True, rtol=None, atol=None, controllers=None
+) -> SimulationResult:
     """Simulate one closed-loop run.
 
     Parameters
@@ -310,6 +320,12 @@ def simulate(scenario, engine="fast", record=True, rtol=None, atol=None) -> Simu
         Keep the sampled time series (``scenario.solver.output_dt``).
     rtol, atol : float, optional
         Override the scenario's tolerances.
+    controllers : sequence, optional
+        Sampled runs on the reference engine only: per channel, an object stepped in place
+        of the Python controller, with the interface of
+        :class:`~dobadrc.design.DiscreteController` (``step(e, u_min=, u_max=)``, ``x``,
+        ``u_prev``), freshly reset; e.g. compiled C from
+        :func:`dobadrc.codegen.load_c_controller` (processor-in-the-loop).
 
     Returns
     -------
@@ -326,9 +342,23 @@ def simulate(scenario, engine="fast", record=True, rtol=None, atol=None) -> Simu
             stacklevel=2,
         )
         engine = "reference"
+    if controllers is not None:
+        if engine != "reference" or not setup.sampled:
+            raise ValueError("controllers= replaces sampled controllers on the reference engine")
+        if len(controllers) != setup.nch:
+            raise ValueError(f"controllers: need one per channel ({setup.nch})")
+        for c, (obj, d) in enumerate(zip(controllers, setup.discrete, strict=True)):
+            if np.shape(obj.x) != (d.nstates,):
+                raise ValueError(
+                    f"controllers[{c}]: state size {np.shape(obj.x)}, need {d.nstates}"
+                )
     if engine == "fast":
         return run_batch([setup], record, rtol, atol)[0]
     sv = scenario.solver
     return _run_reference(
-        setup, record, sv.rtol if rtol is None else rtol, sv.atol if atol is None else atol
+        setup,
+        record,
+        sv.rtol if rtol is None else rtol,
+        sv.atol if atol is None else atol,
+        controllers,
     )

@@ -106,6 +106,8 @@ def reproduce(
     engine: str = "fast",
     progress: bool = True,
     log=print,
+    controller_c: str | None = None,
+    c_real: str = "double",
 ) -> dict:
     """Run the paper's experiment and write its figures and tables into ``out_dir``.
 
@@ -124,6 +126,13 @@ def reproduce(
         Progress bar on stderr for the sweep.
     log : callable
         Receives one-line progress messages.
+    controller_c : str, optional
+        Sampled runs only: export every scheme's controllers as C into this folder, compile
+        them and run the nominal loops with the compiled code next to the Python
+        controllers on the reference engine (processor-in-the-loop; ``summary.json`` key
+        ``processor_in_the_loop``).
+    c_real : {"double", "float"}
+        The C code's real type.
 
     Returns
     -------
@@ -138,6 +147,8 @@ def reproduce(
     t_start = time.perf_counter()
     for s in SCHEMES:  # every size and setting checked before the folder is touched
         build(scenario.to_scenario(s))
+    if controller_c is not None and scenario.sample_time is None:
+        raise ValueError("processor-in-the-loop (controller_c) needs a sample time")
     with output_folder(out_dir, OUTPUTS) as tmp:
         if notice := compile_notice(engine):
             log(notice)
@@ -185,6 +196,14 @@ def reproduce(
                 f"sampled-data study done (Ts = {scenario.sample_time:g} s, "
                 f"{scenario.discretization})"
             )
+        if controller_c is not None:
+            from ...codegen import compare_pil
+
+            pil = {}
+            for s in SCHEMES:
+                log(f"processor-in-the-loop: {s} with compiled C controllers ({c_real}) and "
+                    "with Python ones (reference engine)")  # fmt: skip
+                pil[s] = compare_pil(scenario.to_scenario(s), controller_c, c_real)[0]
         rows = []
         if sweep:
             pts = grid_points(SCHEMES, np.linspace(0.5, 1.5, int(sweep_points)))
@@ -226,6 +245,8 @@ def reproduce(
         }
         if sampled is not None:
             summary["sampled"] = sampled
+        if controller_c is not None:
+            summary["processor_in_the_loop"] = pil
         with open(os.path.join(tmp, "report.md"), "w") as fh:
             fh.write(_report(summary))
         with open(os.path.join(tmp, "summary.json"), "w") as fh:
@@ -355,5 +376,25 @@ def _report(summary) -> str:
             "![Fig. 6](fig6_sampled.png)",
             "",
         ]
+    if "processor_in_the_loop" in summary:
+        pil = summary["processor_in_the_loop"]
+        lines += [
+            "## Processor-in-the-loop (compiled C controllers)",
+            "",
+            "Every controller exported with `dobadrc export-c`'s generator, compiled by the "
+            "system C compiler and stepped by the reference engine in place of the Python "
+            "controller; the same loop with the Python controllers beside it:",
+            "",
+            "| scheme | C code | ISE_y1 (C) | ISE_y1 (Python) | ISE_y2 (C) | ISE_y2 (Python) "
+            "| max relative difference |",
+            "| --- | --- | --- | --- | --- | --- | --- |",
+        ]
+        for s, r in pil.items():
+            c, p = r["ISE_c"], r["ISE_python"]
+            lines.append(
+                f"| {SCHEME_LABELS[s]} | {r['real']} | {c['y1']:.6g} | {p['y1']:.6g} | "
+                f"{c['y2']:.6g} | {p['y2']:.6g} | {r['max_relative_ISE_difference']:.1e} |"
+            )
+        lines.append("")
     lines.append(f"Elapsed: {summary['elapsed_s']:.1f} s.")
     return "\n".join(lines) + "\n"
