@@ -119,3 +119,10 @@ def test_export_c_unwritable_folder(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("dobadrc: error:")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["file"]
+
+
+def test_processor_in_the_loop_needs_a_sample_time(tmp_path, capsys):
+    out = tmp_path / "r"
+    assert main(["reproduce", "--out", str(out), "--controller-c", str(tmp_path / "c")]) == 2
+    assert "--sample-time" in capsys.readouterr().err
+    assert not out.exists() and not (tmp_path / "c").exists()
