@@ -110,7 +110,15 @@ def test_help_shows_defaults_and_discrete_needs_no_flag(capsys):
     assert json.loads(capsys.readouterr().out)["max_stable_sample_time"] > 0
 
 
-@pytest.mark.parametrize("delay", [0.05, 0.3, 0.55, 0.8, 2.0])
+def _interpreter_start_up(err: str) -> bool:
+    """An interrupt inside CPython's own start-up (site, runpy), before any dobadrc code:
+    "Could not import runpy module" or "init_import_site", a traceback without a dobadrc
+    frame.  No program can handle those (dobadrc._entry holds Ctrl-C back from its first
+    statement on)."""
+    return "Traceback" in err and "dobadrc" not in err
+
+
+@pytest.mark.parametrize("delay", [0.025, 0.05, 0.3, 0.55, 0.8, 2.0])
 def test_ctrl_c_at_any_moment_exits_130_with_one_line(tmp_path, delay):
     import signal
     import subprocess
@@ -118,19 +126,25 @@ def test_ctrl_c_at_any_moment_exits_130_with_one_line(tmp_path, delay):
     import time
 
     out = tmp_path / "r"
-    p = subprocess.Popen([sys.executable, "-m", "dobadrc", "reproduce", "--out", str(out)],
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE)  # fmt: skip
-    time.sleep(delay)  # imports, numba compilation or the runs themselves
-    p.send_signal(signal.SIGINT)
-    _, err = p.communicate(timeout=120)
+    for attempt in range(6):  # a loaded machine may still be starting the interpreter
+        p = subprocess.Popen([sys.executable, "-m", "dobadrc", "reproduce", "--out", str(out)],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)  # fmt: skip
+        time.sleep(delay + 0.05 * attempt)  # imports, numba compilation or the runs
+        p.send_signal(signal.SIGINT)
+        _, err = p.communicate(timeout=120)
+        err = err.decode()
+        if not _interpreter_start_up(err):
+            break
+    else:
+        pytest.fail(f"every attempt interrupted the interpreter's own start-up: {err[-500:]}")
     # 130, or killed by SIGINT itself after the message (Python re-raises it at exit when an
     # interrupt reaches a library thread): a shell reports 130 in both cases
-    assert p.returncode in (130, -signal.SIGINT), err.decode()[-2000:]
-    lines = err.decode().strip().splitlines()
-    # before the interpreter has installed its handler (the first tens of ms on a loaded
-    # machine) the kernel's default action ends it silently: status 130, nothing printed
+    assert p.returncode in (130, -signal.SIGINT), err[-2000:]
+    lines = err.strip().splitlines()
+    # before the interpreter has installed its handler (the first ms) the kernel's default
+    # action ends it silently: status 130, nothing printed
     assert lines == [] and p.returncode == -signal.SIGINT or lines[-1] == "dobadrc: interrupted"
-    assert "Traceback" not in err.decode()
+    assert "Traceback" not in err
     # nothing half-written is left: no partial folder, no result beside it
     assert not out.exists() or not [q for q in out.iterdir() if q.name.startswith(".partial")]
 

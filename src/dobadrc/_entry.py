@@ -1,28 +1,37 @@
 """The ``dobadrc`` console script: starts the command line so that Ctrl-C at any moment
 (imports included) exits 130 with one line, and a closed pipe (``dobadrc ... | head``) ends
-quietly."""
+quietly.
 
-from __future__ import annotations
+Ctrl-C is held back from the first statement of this module (``_signal``, the interpreter's
+built-in signal module, imports in no time; ``signal`` itself imports ``enum``, long enough
+for an interrupt to land in it) until the command line and matplotlib are loaded: an
+interrupt inside a C extension's initialisation (matplotlib's ft2font) leaves it half built
+and aborts the interpreter at exit.  Only the interpreter's own start-up (before any of
+dobadrc runs) is outside this module's reach.
+"""
 
-import os
-import signal
-import sys
+import _signal
+
+_PENDING = []
+_signal.signal(_signal.SIGINT, lambda signum, frame: _PENDING.append(signum))
+
+
+import os  # noqa: E402 - after the handler, on purpose
+import signal  # noqa: E402
+import sys  # noqa: E402
 
 
 def _import_quietly():
-    """Import the command line and matplotlib with Ctrl-C held back until they are loaded: an
-    interrupt inside a C extension's initialisation (matplotlib's ft2font) leaves it half
-    built and aborts the interpreter at exit.  Returns ``main`` and whether Ctrl-C came."""
-    pending = []
-    old = signal.signal(signal.SIGINT, lambda signum, frame: pending.append(signum))
+    """Import the command line and matplotlib with Ctrl-C still held back, then restore
+    Python's handler.  Returns ``main`` and whether Ctrl-C came."""
     try:
         import matplotlib
 
         matplotlib.use("Agg")
         from .cli.main import main
     finally:
-        signal.signal(signal.SIGINT, old)
-    return main, bool(pending)
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+    return main, bool(_PENDING)
 
 
 def run() -> None:
