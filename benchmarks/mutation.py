@@ -33,7 +33,8 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 #: (file under src/dobadrc, exact text, replacement, what the bug is)
 MUTANTS = [
-    ("references.py", "126", "125", "reference polynomial: a Bezier coefficient"),
+    ("references.py", "    r: int = 4\n", "    r: int = 3\n",
+     "reference: the Bezier blend's smoothness r = 4 -> 3"),
     ("plants/crane.py", "I1: float = 0.5", "I1: float = 0.55", "Table I: I1 +10 %"),
     ("simulation/result.py", "self.spectral_abscissa < 0.0", "self.spectral_abscissa < 1.0",
      "verdict: the operating-point stability threshold"),
@@ -55,21 +56,24 @@ MUTANTS = [
      "static const {R} D_U = {_num(-D0[1], real)};", "C export: sign of D_u"),
     ("design/discrete.py", 'm = "zoh" if method == "zoh" else "bilinear"', 'm = "zoh"',
      "discretisation: tustin silently ZOH"),
+    ("experiments/crane/scenario.py", "reference=RestToRest(0.0, y_f[0], self.t0, self.tf, 4)",
+     "reference=RestToRest(0.0, y_f[0], self.t0, self.tf, 3)",
+     "crane: the y1 reference polynomial's order"),
 ]  # fmt: skip
 
 #: the fast subset (each behaviour above has a test about it in these files)
-TESTS = [
-    "tests/test_references.py",
+TESTS = [  # the decisive and fast ones first: -x stops at the first failure
     "tests/plants/test_table_i.py",
-    "tests/plants/test_crane.py",
-    "tests/design",
+    "tests/test_references.py",
+    "tests/experiments/crane/test_pins.py",
     "tests/simulation/test_verdicts.py",
     "tests/simulation/test_sampled_options.py",
-    "tests/simulation/test_generic_engine.py",
-    "tests/experiments/crane/test_pins.py",
-    "tests/experiments/crane/test_crane_sampled.py",
     "tests/codegen/test_export_c.py",
     "tests/test_cli_sweep.py",
+    "tests/experiments/crane/test_crane_sampled.py",
+    "tests/simulation/test_generic_engine.py",
+    "tests/plants/test_crane.py",
+    "tests/design",
 ]
 
 

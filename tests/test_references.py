@@ -40,6 +40,21 @@ def test_values_and_derivatives():
         np.testing.assert_allclose(ref(tt, k)[k], fd, rtol=1e-6, atol=1e-6)
 
 
+def test_default_blend_is_specs_psi():
+    # SPEC (Manoeuvre): y* = y_i + (y_f - y_i) psi(tau), psi = tau^5 (126 - 420 tau + 540
+    # tau^2 - 315 tau^3 + 70 tau^4); the default RestToRest is that blend (r = 4)
+    ref = RestToRest(2.0, 7.0, t0=1.0, tf=6.0)
+    t = np.linspace(1.0, 6.0, 11)
+    tau = (t - 1.0) / 5.0
+    psi = tau**5 * (126 - 420 * tau + 540 * tau**2 - 315 * tau**3 + 70 * tau**4)
+    np.testing.assert_allclose(ref(t)[0], 2.0 + 5.0 * psi, rtol=0, atol=1e-12)
+    # and its fourth derivative: (y_f - y_i) psi^(4)(tau) / (tf - t0)^4 (sympy)
+    u = sp.symbols("u")
+    spec = u**5 * (126 - 420 * u + 540 * u**2 - 315 * u**3 + 70 * u**4)
+    d4 = sp.lambdify(u, sp.diff(spec, u, 4))
+    np.testing.assert_allclose(ref(t[1:-1], 4)[4], 5.0 * d4(tau[1:-1]) / 5.0**4, rtol=1e-10)
+
+
 def test_bad_inputs():
     with pytest.raises(ValueError, match="tf > t0"):
         RestToRest(0, 1, t0=2.0, tf=1.0)

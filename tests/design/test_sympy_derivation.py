@@ -60,7 +60,6 @@ def test_dobadrc_C_from_sympy_loop_identity(n):
     t = tuning_from_bandwidth(n, 1.0, 1.0, 0.3)
     s = sp.symbols("s")
     po = sp.Poly([sp.nsimplify(c, rational=True) for c in t.p_o], s).as_expr()
-    pc = sp.Poly([sp.nsimplify(c, rational=True) for c in t.p_c], s).as_expr()
     lam0 = sp.nsimplify(t.lambdas[0], rational=True)
     C_roeso, _ = sympy_roeso_C(
         n,
@@ -74,4 +73,3 @@ def test_dobadrc_C_from_sympy_loop_identity(n):
     f = sp.lambdify(s, C_tot, "numpy")
     pts = np.array([0.3j, 1.1j, 2.0 + 1.0j, 7.0j])
     np.testing.assert_allclose(DOBADRC(n, 1.0, t).C()(pts), f(pts), rtol=1e-9)
-    assert pc is not None

@@ -41,12 +41,12 @@ def _linear_regime(scheme, w, amplitude):
 @pytest.mark.parametrize("w", [0.5, 2.0, 8.0])
 def test_linear_regime_y1_matches_design_sensitivity(scheme, w):
     # A 1 N sine force on the cart: to first order y1'' = F exactly (eq 25), so
-    # |e1| / |xi| = |e/xi(j w)| of eq 8 / eq 15 (measured agreement: 1e-10).
+    # |e1| / |xi| = |e/xi(j w)| of eq 8 / eq 15 (measured agreement: 1e-10; tolerance 1e-7).
     r, s = _linear_regime(scheme, w, (1.0, 0.0))
     assert np.max(np.abs(s["th1"])) < 1e-4  # small motions: the linear regime
     amp = _steady_amplitude(s["t"], s["y1.e"], w, 25.0)
     pred = abs(r.setup.controllers[0].e_xi()(1j * w)) * 1.0  # beta11 = 1 without motors
-    assert amp == pytest.approx(pred, rel=1e-2)
+    assert amp == pytest.approx(pred, rel=1e-7)
 
 
 @pytest.mark.parametrize("scheme", SCHEMES)
