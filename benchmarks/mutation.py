@@ -61,6 +61,25 @@ MUTANTS = [
      "crane: the y1 reference polynomial's order"),
 ]  # fmt: skip
 
+#: the test file about each mutant's behaviour (``--own``: run only that one); the crane pins
+#: are the own test of the two crane-only behaviours (two channels' feedforward, the crane's
+#: reference order)
+OWN = {
+    "reference: the Bezier blend": "tests/test_references.py",
+    "Table I: I1": "tests/plants/test_table_i.py",
+    "verdict: the operating-point": "tests/simulation/test_verdicts.py",
+    "sampled: the one-sample delay": "tests/simulation/test_sampled_options.py",
+    "feedforward gains swapped": "tests/experiments/crane/test_pins.py",
+    "sweep summary: every run": "tests/simulation/test_verdicts.py",
+    "limits: the saturated side": "tests/codegen/test_export_c.py",
+    "metrics: ITAE": "tests/plants/test_table_i.py",
+    "tuning: eps multiplies wn": "tests/design/test_polynomials.py",
+    "tuning: damping term halved": "tests/design/test_polynomials.py",
+    "C export: sign of D_u": "tests/codegen/test_export_c.py",
+    "discretisation: tustin silently ZOH": "tests/design/test_discrete.py",
+    "crane: the y1 reference polynomial's order": "tests/experiments/crane/test_pins.py",
+}
+
 #: the fast subset (each behaviour above has a test about it in these files)
 TESTS = [  # the decisive and fast ones first: -x stops at the first failure
     "tests/plants/test_table_i.py",
@@ -104,6 +123,8 @@ def main(argv=None) -> int:
     ap.add_argument("--only", help="comma-separated mutant numbers (1-based)")
     ap.add_argument("--list", action="store_true", help="list the mutants and exit")
     ap.add_argument("--timeout", type=float, default=1800, help="per mutant [s]")
+    ap.add_argument("--own", action="store_true",
+                    help="run only the test file about each mutant's behaviour (OWN)")  # fmt: skip
     args = ap.parse_args(argv)
     chosen = range(1, len(MUTANTS) + 1)
     if args.only:
@@ -117,7 +138,8 @@ def main(argv=None) -> int:
     for k in chosen:
         path, old, new, what = MUTANTS[k - 1]
         t0 = time.perf_counter()
-        verdict, detail = _run_mutant(k, path, old, new, TESTS, args.timeout)
+        tests = [v for key, v in OWN.items() if what.startswith(key)] if args.own else TESTS
+        verdict, detail = _run_mutant(k, path, old, new, tests, args.timeout)
         total += verdict != "stale"
         killed += verdict == "killed"
         print(f"{k:2d} {verdict:8s} {time.perf_counter() - t0:6.0f} s  {what}: {detail}",

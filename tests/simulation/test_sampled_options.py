@@ -52,3 +52,21 @@ def test_fast_equals_reference_for_every_sampled_option(scheme, option):
     # the option acts: the held input differs from the same loop without it
     plain = simulate(_scenario(scheme, {}), "fast", record=False, rtol=1e-11, atol=1e-11)
     assert not np.allclose(plain.holds[:n], fast.holds[:n], rtol=1e-6, atol=0)
+
+
+@pytest.mark.parametrize("scheme", ["roeso_adrc", "dob_adrc"])
+def test_delay_applies_the_previous_samples_command(scheme):
+    # the timing convention itself, not one engine against the other: with delay the input
+    # held over [t_k, t_k+1) is the command computed at t_k-1; without, the command of t_k.
+    # After the reference ends (t > tf = 0.6 s) the feedforward is exactly 0, so the held
+    # total is the feedback command alone.
+    for delay in (True, False):
+        r = simulate(_scenario(scheme, {"delay": delay}), "fast", record=False)
+        held, cmd = r.holds[:, 0, 0], r.holds[:, 0, 1]
+        late = np.arange(held.size) * 0.01 > 0.6 + 1e-9
+        late[0] = False
+        if delay:
+            np.testing.assert_array_equal(held[late], cmd[np.flatnonzero(late) - 1])
+        else:
+            np.testing.assert_array_equal(held[late], cmd[late])
+        assert np.max(np.abs(np.diff(cmd[late]))) > 0  # the commands do change
