@@ -110,6 +110,18 @@ def test_help_shows_defaults_and_discrete_needs_no_flag(capsys):
     assert json.loads(capsys.readouterr().out)["max_stable_sample_time"] > 0
 
 
+def _sigint_default():
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def _sigint_ignored():
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def _interpreter_start_up(err: str) -> bool:
     """An interrupt inside CPython's own start-up (site, runpy), before any dobadrc code:
     "Could not import runpy module" or "init_import_site", a traceback without a dobadrc
@@ -127,8 +139,12 @@ def test_ctrl_c_at_any_moment_exits_130_with_one_line(tmp_path, delay):
 
     out = tmp_path / "r"
     for attempt in range(6):  # a loaded machine may still be starting the interpreter
+        # Ctrl-C as a terminal delivers it: the child starts with SIGINT's default action,
+        # whatever this test process inherited (a background job ignores SIGINT, and so
+        # would the child: dobadrc obeys an inherited "ignore", see the test below)
         p = subprocess.Popen([sys.executable, "-m", "dobadrc", "reproduce", "--out", str(out)],
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)  # fmt: skip
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                             preexec_fn=_sigint_default)  # fmt: skip
         time.sleep(delay + 0.05 * attempt)  # imports, numba compilation or the runs
         p.send_signal(signal.SIGINT)
         _, err = p.communicate(timeout=120)
@@ -147,6 +163,22 @@ def test_ctrl_c_at_any_moment_exits_130_with_one_line(tmp_path, delay):
     assert "Traceback" not in err
     # nothing half-written is left: no partial folder, no result beside it
     assert not out.exists() or not [q for q in out.iterdir() if q.name.startswith(".partial")]
+
+
+def test_an_inherited_ignore_of_sigint_is_obeyed():
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    # nohup-like parent: SIGINT ignored; dobadrc must not install its own handler over it
+    p = subprocess.Popen([sys.executable, "-m", "dobadrc", "--version"], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE,
+                         preexec_fn=_sigint_ignored)  # fmt: skip
+    time.sleep(0.05)
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=60)
+    assert p.returncode == 0 and out.decode().startswith("dobadrc ") and err == b""
 
 
 def test_interrupt_turned_into_a_library_error_is_an_interrupt(monkeypatch, capsys):

@@ -13,7 +13,11 @@ dobadrc runs) is outside this module's reach.
 import _signal
 
 _PENDING = []
-_signal.signal(_signal.SIGINT, lambda signum, frame: _PENDING.append(signum))
+#: a parent that ignores SIGINT (a background job of a non-interactive shell, nohup) is
+#: obeyed, as the interpreter itself does: nothing is installed or restored then
+_IGNORED = _signal.getsignal(_signal.SIGINT) == _signal.SIG_IGN
+if not _IGNORED:
+    _signal.signal(_signal.SIGINT, lambda signum, frame: _PENDING.append(signum))
 
 
 import os  # noqa: E402 - after the handler, on purpose
@@ -30,7 +34,8 @@ def _import_quietly():
         matplotlib.use("Agg")
         from .cli.main import main
     finally:
-        signal.signal(signal.SIGINT, signal.default_int_handler)
+        if not _IGNORED:
+            signal.signal(signal.SIGINT, signal.default_int_handler)
     return main, bool(_PENDING)
 
 
