@@ -28,7 +28,7 @@ def test_crane_with_compiled_c_controllers_matches_python(tmp_path):
     pil, res = compare_pil(sc.to_scenario("dob_adrc"), str(tmp_path / "c"), record=True)
     assert pil["status_c"] == pil["status_python"] == "completed"
     assert pil["max_relative_ISE_difference"] <= 1e-9
-    assert max(np.max(np.abs(res.signals()["E2"])) for _ in [0]) <= 8.0 + 1e-9
+    assert np.max(np.abs(res.signals()["E2"])) <= 8.0 + 1e-9
     names = sorted(os.listdir(tmp_path / "c"))
     assert "dobadrc_dob_adrc_y1.c" in names and "dobadrc_dob_adrc_y2.h" in names
 

@@ -99,41 +99,19 @@ def fmt(v) -> str:
     return "" if v != v else repr(v)
 
 
-def _umask() -> int:
-    import os
-
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
 def _atomic_write(path: str, write) -> None:
-    """Write ``path`` through a temporary file in its folder, then rename it into place.
-
-    ``write(tmp_path)`` produces the content.  The file gets the permissions a plain
-    ``open(path, "w")`` would (0666 less the umask); a directory or an unwritable folder is
-    refused in one line; the temporary file is removed whatever happens.
-    """
+    """:func:`dobadrc._files.atomic_write`, with a directory or an unwritable folder refused
+    in one line."""
     import os
-    import tempfile
+
+    from .._files import atomic_write
 
     if os.path.isdir(path):
         raise UsageError(f"{path} is a directory; give a file name (e.g. {path}/out.png)")
-    directory = os.path.dirname(os.path.abspath(path))
     try:
-        fd, tmp = tempfile.mkstemp(dir=directory, prefix=".tmp-")
+        atomic_write(path, write)
     except OSError as exc:
         raise UsageError(f"cannot write {path}: {exc.strerror}") from None
-    os.close(fd)
-    try:
-        write(tmp)
-        os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, path)
-    except OSError as exc:
-        raise UsageError(f"cannot write {path}: {exc.strerror}") from None
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
 
 
 def write_text(path: str, text: str) -> None:

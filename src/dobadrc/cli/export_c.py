@@ -75,7 +75,7 @@ def _from_flags(args):
     controller = controller_from_args(args)
     opts = {"discretization": args.discretization or "tustin", "delay": args.delay,
             "observer_input": args.observer_input or "applied"}  # fmt: skip
-    return controller, args.sample_time, opts, "", (None, None)
+    return controller, args.sample_time, opts, "", ((-math.inf, math.inf), None)
 
 
 def _from_config(args):
@@ -116,13 +116,13 @@ def _run_export(args):
         check_c_name(args.name)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
-    controller, ts, opts, note, cfg_limits = (_from_config if args.config else _from_flags)(args)
+    controller, ts, opts, note, limits = (_from_config if args.config else _from_flags)(args)
     if ts is None:
         raise UsageError("--sample-time is required (the channel has none)")
     if not (math.isfinite(ts) and ts > 0):
         raise UsageError(f"--sample-time must be a finite number > 0 (got {ts!r})")
-    lo, hi = args.limit if args.limit else (cfg_limits[0] if args.config else (-math.inf, math.inf))
-    rate = args.rate if args.rate is not None else (cfg_limits[1] if args.config else None)
+    lo, hi = args.limit or limits[0]
+    rate = args.rate if args.rate is not None else limits[1]
     if rate is not None and not rate > 0:
         raise UsageError(f"--rate must be > 0 (got {rate!r})")
     system = discretize_controller(controller, ts, opts["discretization"])

@@ -154,7 +154,8 @@ void {name}_set_operating_point({name}_state *s, {R} e0, {R} u0);
     Phi = S.Phi.ravel().tolist()
     Gam = S.Gamma
     C0, D0 = S.C[0], S.D[0]
-    x_op = _operating_point_map(S)
+    # bumpless start: the operating point is linear in (e0, u0), so two columns give it
+    x_op = np.column_stack([dc.operating_point(1.0, 0.0), dc.operating_point(0.0, 1.0)])
     lo_lim = _num(dc.u_min, real)
     hi_lim = _num(dc.u_max, real)
     rate = _num(dc.rate, real)
@@ -257,18 +258,6 @@ def _delay_block(delay: bool, R: str) -> str:
         u_app = u_cmd > hi ? hi : lo;
         u_cmd = base + D_U * u_app;
     }}"""
-
-
-def _operating_point_map(S) -> np.ndarray:
-    """``(n, 2)`` matrix M with the bumpless state ``x = M [e0; u0]`` (as
-    :meth:`DiscreteController.bumpless`: least squares of the steady state with output u0)."""
-    n = S.nstates
-    M = np.vstack([S.Phi - np.eye(n), S.C[:1]])
-    cols = []
-    for w in (np.array([1.0, 0.0]), np.array([0.0, 1.0])):
-        rhs = np.concatenate([-S.Gamma @ w, [w[1] - S.D[0] @ w]])
-        cols.append(np.linalg.lstsq(M, rhs, rcond=None)[0])
-    return np.column_stack(cols) if n else np.zeros((0, 2))
 
 
 def _tidy(text: str) -> str:

@@ -15,16 +15,17 @@ replaces the Python controller in :func:`dobadrc.simulation.simulate` (``control
 from __future__ import annotations
 
 import ctypes
+import functools
 import hashlib
 import math
 import os
 import shutil
 import subprocess
-import tempfile
 
 import numba
 import numpy as np
 
+from .._files import atomic_write
 from .c_source import c_source, check_c_name
 
 __all__ = ["CController", "compile_c", "export_c", "float_error_bound", "load_c_controller"]
@@ -54,24 +55,14 @@ def export_c(dc, out_dir: str, name: str = "dobadrc_ctrl", comment: str = "",
     paths = []
     for ext, text in ((".h", header), (".c", source)):
         path = os.path.join(out_dir, name + ext)
-        fd, tmp = tempfile.mkstemp(prefix=f".{name}{ext}.", dir=out_dir)
-        try:
-            with os.fdopen(fd, "w") as fh:
-                fh.write(text)
-            os.chmod(tmp, 0o666 & ~_umask())
-            os.replace(tmp, path)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
+        atomic_write(path, functools.partial(_write_text, text=text))
         paths.append(path)
     return tuple(paths)
 
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
+def _write_text(tmp: str, text: str) -> None:
+    with open(tmp, "w") as fh:
+        fh.write(text)
 
 
 def _compiler() -> str:

@@ -256,14 +256,19 @@ class DiscreteController:
             raise ValueError(f"state must have shape {self.x.shape}")
         self.x = x.copy()
 
-    def bumpless(self, e0: float, u0: float) -> None:
-        """Start at an operating point: a steady state that outputs ``u0`` when reading ``e0``."""
+    def operating_point(self, e0: float, u0: float) -> np.ndarray:
+        """The steady state that outputs ``u0`` when reading ``e0`` (least squares; linear
+        in ``(e0, u0)``)."""
         S = self.system
         n = S.nstates
-        w = np.array([e0, u0])
+        w = np.array([e0, u0], dtype=float)
         M = np.vstack([S.Phi - np.eye(n), S.C[:1]])
         rhs = np.concatenate([-S.Gamma @ w, [u0 - S.D[0] @ w]])
-        self.x = np.linalg.lstsq(M, rhs, rcond=None)[0]
+        return np.linalg.lstsq(M, rhs, rcond=None)[0]
+
+    def bumpless(self, e0: float, u0: float) -> None:
+        """Start at an operating point: a steady state that outputs ``u0`` when reading ``e0``."""
+        self.x = self.operating_point(e0, u0)
         self.u_prev = self.pending = float(u0)
 
     def step(
