@@ -6,11 +6,13 @@ import sys
 
 import numpy as np
 import pytest
+import sympy as sp
 
-from dobadrc.analysis import disturbance_sensitivities
 from dobadrc.cli import main
 from dobadrc.cli.analysis import BODE_COLUMNS
 from dobadrc.design import tuning_from_bandwidth
+
+from .design.test_sympy_derivation import sympy_roeso_C
 
 
 def test_csv_columns_and_values(tmp_path):
@@ -48,11 +50,23 @@ def test_csv_columns_and_values(tmp_path):
         )
     )
     assert [float(r["omega_rad_s"]) for r in rows] == [0.01, 0.1, 1.0]
-    fr = disturbance_sensitivities(4, tuning_from_bandwidth(4, 1, 1, 0.2), [0.01, 0.1, 1.0])
-    np.testing.assert_allclose([float(r["L_dB"]) for r in rows], fr.magnitude_db("L"))
-    np.testing.assert_allclose(
-        [float(r["e_xi_dobadrc_dB"]) for r in rows], fr.magnitude_db("e_xi_dobadrc")
-    )
+    # independent of the code the command calls: L = lambda_0 / p_o with p_o = (s^2 + 2 w s
+    # + w^2)^2, w = wn / eps = 5 (SPEC eq 16-17); e/xi = 1/(s^4 + C(s)) with C(s) from the
+    # sympy derivation of eq 3 and 7 (tests/design/test_sympy_derivation.py), and
+    # e/xi_DOB = (1 - L) e/xi (eq 15)
+    t = tuning_from_bandwidth(4, 1, 1, 0.2)
+    C_sym, s_sym = sympy_roeso_C(4, [sp.nsimplify(v) for v in t.lambdas],
+                                 [sp.nsimplify(v) for v in t.gammas])  # fmt: skip
+    C = sp.lambdify(s_sym, C_sym, "numpy")
+    s = 1j * np.array([0.01, 0.1, 1.0])
+    L = 625.0 / (s**2 + 10.0 * s + 25.0) ** 2
+    S = 1.0 / (s**4 + C(s))
+    db = {"L_dB": L, "one_minus_L_dB": 1 - L, "L_one_minus_L_dB": L * (1 - L),
+          "one_minus_L_squared_dB": (1 - L) ** 2, "e_xi_roeso_dB": S,
+          "e_xi_dobadrc_dB": (1 - L) * S}  # fmt: skip
+    for col, h in db.items():
+        np.testing.assert_allclose([float(r[col]) for r in rows], 20 * np.log10(np.abs(h)),
+                                   rtol=1e-9, atol=1e-9, err_msg=col)  # fmt: skip
 
 
 def test_grid_png_and_table(tmp_path, capsys):

@@ -3,10 +3,10 @@
 import csv
 import json
 
+import control
 import numpy as np
 import pytest
 
-from dobadrc.analysis import max_stable_sample_time
 from dobadrc.cli import main
 from dobadrc.design import make_controller, tuning_from_bandwidth
 
@@ -35,10 +35,30 @@ def test_discrete_max_stable_ts_json(capsys):
         == 0
     )
     out = json.loads(capsys.readouterr().out)
-    c = make_controller("dob_adrc", 4, 1.0, tuning_from_bandwidth(4, 12, 1.5, 0.3))
-    ref = max_stable_sample_time(c, "euler")["max_stable_sample_time"]
-    assert out["max_stable_sample_time"] == pytest.approx(ref)
     assert out["spectral_radius_below"] < 1.0 < out["spectral_radius_above"]
+    # independent of the loop the command builds: forward Euler is the substitution
+    # s -> (z - 1)/Ts in C(s) (realisation-free), the plant 1/s^4 is held by python-control's
+    # ZOH c2d, and the loop 1 + P_d C_d is closed by control.feedback; its poles must cross the
+    # unit circle at the reported Ts (bisection tolerance 1e-6 relative)
+    c = make_controller("dob_adrc", 4, 1.0, tuning_from_bandwidth(4, 12, 1.5, 0.3))
+    num, den = c.C().num, c.C().den  # beta u / e as polynomials in s
+    ts = out["max_stable_sample_time"]
+
+    def in_z(poly, Ts, m):  # Ts^m poly((z - 1)/Ts) as coefficients in z
+        out = np.zeros(1)
+        for k, a in enumerate(poly):
+            j = len(poly) - 1 - k
+            term = a * Ts ** (m - j) * np.poly(np.ones(j))
+            out = np.polyadd(out, term)
+        return out
+
+    def radius(Ts):
+        m = max(len(num), len(den)) - 1
+        Cd = control.tf(in_z(num, Ts, m), in_z(den, Ts, m), Ts)
+        Pd = control.c2d(control.tf([1.0], [1.0, 0, 0, 0, 0]), Ts, "zoh")
+        return np.max(np.abs(control.poles(control.feedback(Pd * Cd, 1))))
+
+    assert radius(ts * (1 - 1e-5)) < 1.0 < radius(ts * (1 + 1e-5))
 
 
 def test_discrete_direct_is_unbounded(capsys):

@@ -20,8 +20,10 @@ from dobadrc.plants import (
 )
 from dobadrc.plants.crane_io import crane_iosystem
 
+from .table_i import T  # expected values typed from the paper, not CraneParams
+
 P = CraneParams()
-PA = P.to_array()
+PA = P.to_array()  # what the code under test is given
 
 
 def sympy_crane_equations():
@@ -65,16 +67,16 @@ def test_equations_of_motion_match_sympy_euler_lagrange():
         ours = state_derivative(PA, s, F_ext=F, tau_ext=tau, motors=0)[3:]
         ref = np.array(
             f(
-                P.M,
-                P.m1,
-                P.m2,
-                P.lc1,
-                P.L1,
-                P.lc2,
-                P.I1,
-                P.I2,
-                P.k,
-                P.g,
+                T.M,
+                T.m1,
+                T.m2,
+                T.lc1,
+                T.L1,
+                T.lc2,
+                T.I1,
+                T.I2,
+                T.k,
+                T.g,
                 s[3],
                 s[4],
                 s[5],
@@ -133,7 +135,7 @@ def test_inductance_model_approaches_reduced_model():
     s0 = np.array([0.0, 0.02, 0.01, 0.0, 0.0, 0.0])
     Pm = P.replace(Lm1=1e-6, Lm2=1e-6)
     pa = Pm.to_array()
-    i0 = np.array([10.0 / P.Rm1, 5.0 / P.Rm2])  # steady currents at rest for E = (10, 5)
+    i0 = np.array([10.0 / T.Rm1, 5.0 / T.Rm2])  # steady currents at rest for E = (10, 5)
     r = solve_ivp(
         lambda t, s: state_derivative(pa, s, 10.0, 5.0, motors=1),
         (0, 1),
@@ -168,8 +170,8 @@ def test_K_is_hessian_of_V_with_negative_gravity_terms():
     K = potential_hessian(PA)
     np.testing.assert_allclose(K, H, atol=1e-4)
     # SPEC section 2 (eq 23 lost the minus signs): K22 = k - g(m1 lc1 + m2 L1), K33 = k - g m2 lc2
-    assert K[1, 1] == pytest.approx(P.k - P.g * (P.m1 * P.lc1 + P.m2 * P.L1), rel=1e-15)
-    assert K[2, 2] == pytest.approx(P.k - P.g * P.m2 * P.lc2, rel=1e-15)
+    assert K[1, 1] == pytest.approx(T.k - T.g * (T.m1 * T.lc1 + T.m2 * T.L1), rel=1e-15)
+    assert K[2, 2] == pytest.approx(T.k - T.g * T.m2 * T.lc2, rel=1e-15)
     assert K[1, 1] < 0  # the upright pose is unstable
 
 
@@ -196,8 +198,8 @@ def test_linear_model_flat_outputs():
     assert (G(1j * w) * (1j * w) ** 4).real == pytest.approx(beta22_markov, rel=1e-6)
     # and the eq 28 gains
     g = input_gains(P)
-    assert g["beta11_star"] == pytest.approx(P.km2 / (P.Rm2 * P.rt))
-    assert g["beta22_star"] == pytest.approx(g["beta22"] * P.km1 / P.Rm1)
+    assert g["beta11_star"] == pytest.approx(T.km2 / (T.Rm2 * T.rt))
+    assert g["beta22_star"] == pytest.approx(g["beta22"] * T.km1 / T.Rm1)
 
 
 def test_linearisation_matches_finite_differences_at_rest_pose():
@@ -246,9 +248,9 @@ def test_final_pose():
     assert abs(h["link2_balance_residual"]) < 1e-9
     assert h["F"] == 0.0 and h["E2"] == 0.0
     # holding torque balances gravity and spring on link 1: tau = dV/dth1
-    a = P.m1 * P.lc1 + P.m2 * P.L1
-    assert h["tau"] == pytest.approx(-a * P.g * np.sin(q[1]) - P.k * (q[2] - q[1]), rel=1e-12)
-    assert h["E1"] == pytest.approx(h["tau"] * P.Rm1 / P.km1)
+    a = T.m1 * T.lc1 + T.m2 * T.L1
+    assert h["tau"] == pytest.approx(-a * T.g * np.sin(q[1]) - T.k * (q[2] - q[1]), rel=1e-12)
+    assert h["E1"] == pytest.approx(h["tau"] * T.Rm1 / T.km1)
 
 
 @pytest.mark.parametrize("target", [(2.5, 3.6), (0.0, -4.0), (1.0, float("nan"))])

@@ -12,22 +12,7 @@ import numpy as np
 from dobadrc.plants import CraneParams
 from dobadrc.simulation.metrics import tracking_metrics
 
-#: the paper's Table I, as printed (left and right column), SI units
-TABLE_I = {
-    "M": 400.0,  # [Kg]
-    "m1": 100.0,  # [Kg]
-    "m2": 50.0,  # [Kg]
-    "lc1": 0.75,  # [m]
-    "L1": 2.0,  # [m]
-    "lc2": 0.75,  # [m]
-    "k": 800.0,  # [N m / rad]
-    "I1": 0.5,  # [Kg m^2]
-    "rt": 0.25,  # [m]
-    "L2": 1.5,  # [m]
-    "g": 9.85,  # [m / s^2]
-    "I2": 0.3,  # [Kg m^2]
-}
-MOTOR = {"Lm": 0.658e-3, "km": 3.61, "Bm": 0.1, "Jm": 0.01, "Rm": 1.76}  # Lmi .. Rmi
+from .table_i import MOTOR, TABLE_I
 
 
 def test_crane_params_are_table_i_field_by_field():
