@@ -2,4 +2,5 @@
 
 from ._entry import run
 
-run()
+if __name__ == "__main__":  # not when a spawned process (a Dask worker) re-imports this module
+    run()

@@ -16,6 +16,7 @@ from .crane import add_crane
 from .design import add_design
 from .export_c import add_export_c
 from .reproduce import add_reproduce
+from .results import add_results
 from .run import add_run
 from .sweep import add_sweep
 
@@ -31,6 +32,7 @@ _COMMANDS = [
     add_run,
     add_compare,
     add_export_c,
+    add_results,
 ]
 
 

@@ -4,6 +4,7 @@ crane scenario (default, or a crane ``--config``) or any plant (a ``--config`` w
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import time
@@ -46,6 +47,31 @@ def add_sweep(sub):
     p.add_argument("--config", help="crane scenario TOML, or a generic config with [plant]")
     p.add_argument("--disturbance", choices=("force", "voltage", "none"), help="crane only")
     p.add_argument("--out", default="sweep_out", help="output folder (sweep.csv, summary.json)")
+    g = p.add_argument_group("result store and scale-out")
+    g.add_argument(
+        "--store",
+        metavar="PATH",
+        help="SQLite result store: every finished chunk "
+        "is committed; rerunning the same sweep computes only the missing runs",
+    )
+    g.add_argument(
+        "--append",
+        action="store_true",
+        help="add this sweep's runs to a store that holds another sweep",
+    )
+    g.add_argument(
+        "--resume",
+        action="store_true",
+        help="require the store to hold this very sweep (implied when it does)",
+    )
+    g.add_argument(
+        "--dask",
+        metavar="ADDR",
+        help="run the chunks on Dask: local[:N] "
+        "(a LocalCluster of N workers on 127.0.0.1) or tcp://HOST:PORT",
+    )
+    g.add_argument("--chunk", type=int, metavar="N", help="runs per chunk (the unit of work "
+                   "and of commits; default 16 x threads, 256 with --dask)")  # fmt: skip
     add_sampling_options(p)
     p.set_defaults(func=_run_sweep)
 
@@ -78,6 +104,20 @@ def _run_sweep(args):
         raise UsageError("--beta-scales must be > 0")
     if args.workers is not None and args.workers < 1:
         raise UsageError("--workers must be >= 1")
+    if args.chunk is not None and args.chunk < 1:
+        raise UsageError("--chunk must be >= 1")
+    for flag, given in (("--append", args.append), ("--resume", args.resume)):
+        if given and not args.store:
+            raise UsageError(f"{flag} acts on --store PATH; give it")
+    if args.append and args.resume:
+        raise UsageError("--append and --resume exclude each other")
+    if args.dask:
+        from ..store.dask import parse_dask_address
+
+        try:
+            parse_dask_address(args.dask)
+        except ValueError as exc:
+            raise UsageError(str(exc)) from None
     params = {}
     for item in args.param:
         if "=" not in item:
@@ -115,26 +155,58 @@ def _run_sweep(args):
         pts = monte_carlo_points(schemes, betas, args.monte_carlo, seed, spread, names, nominal)
     else:
         pts = grid_points(schemes, betas, params, plant)
-    with locked_output(args.out, stale=("sweep.csv", "summary.json")):
+    description = {**meta, "schemes": schemes, "beta_scales": [float(b) for b in betas],
+                   "params": {k: [float(x) for x in v] for k, v in params.items()},
+                   "engine": args.engine}  # fmt: skip
+    if args.monte_carlo is not None:
+        description["monte_carlo"] = {"n": args.monte_carlo, "seed": seed, "spread": spread,
+                                      "params": list(names)}  # fmt: skip
+    with contextlib.ExitStack() as stack:
+        store = None
+        if args.store:
+            from ..store import open_store
+
+            store = stack.enter_context(
+                open_store(args.store, description, append=args.append, resume=args.resume)
+            )
+        stack.enter_context(locked_output(args.out, stale=("sweep.csv", "summary.json")))
         if not os.access(args.out, os.W_OK):
             raise UsageError(f"output folder {args.out} is not writable")
-        say_if_compiling(args.engine)
+        executor = None
+        if args.dask:
+            from ..store import DaskExecutor
+
+            executor = stack.enter_context(DaskExecutor(args.dask))
+        else:
+            say_if_compiling(args.engine)
         t0 = time.perf_counter()
         common = dict(
-            engine=args.engine, workers=args.workers, csv_path=os.path.join(args.out, "sweep.csv")
+            engine=args.engine,
+            workers=args.workers,
+            csv_path=os.path.join(args.out, "sweep.csv"),
+            store=store,
+            executor=executor,
+            chunk=args.chunk or (256 if args.dask and args.engine == "fast" else None),
         )
         if generic:
             rows = run_sweep(scenario, pts, **common)
         else:
             rows = crane_sweep(crane_sc, pts, **common)
         elapsed = time.perf_counter() - t0
+        if store is not None:
+            print(f"store {args.store}: {store.skipped} runs already stored (skipped), "
+                  f"{store.computed} computed and committed")  # fmt: skip
         summary = {**meta, "runs": len(rows), "elapsed_s": elapsed, "engine": args.engine}
+        if store is not None:
+            summary["store"] = {"path": os.path.abspath(args.store), "skipped": store.skipped,
+                                "computed": store.computed}  # fmt: skip
+        if args.dask:
+            summary["dask"] = args.dask
         summary["schemes"] = schemes
-        summary["beta_scales"] = [float(b) for b in betas]
-        summary["params"] = {k: [float(x) for x in v] for k, v in params.items()}
+        summary["beta_scales"] = description["beta_scales"]
+        summary["params"] = description["params"]
         if args.monte_carlo is not None:
-            summary["monte_carlo"] = {"n": args.monte_carlo, "seed": seed, "spread": spread,
-                                      "params": list(names)}  # fmt: skip
+            summary["monte_carlo"] = description["monte_carlo"]
         summary["per_scheme"] = {}
         for s in schemes:
             r = [row for row in rows if row["scheme"] == s]

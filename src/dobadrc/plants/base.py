@@ -178,6 +178,13 @@ class Plant:
             raise ValueError(f"plant bounds must be {nx} numbers > 0 (inf: none)")
         self.bounds = b
 
+    def __getstate__(self):
+        """Pickled without the compiled callbacks (a cache, rebuilt on first use where the
+        plant lands: a Dask worker, another process)."""
+        state = self.__dict__.copy()
+        state["_kernels"] = None
+        return state
+
     # ------------------------------------------------------------------ sizes and lookup
     @property
     def nx(self) -> int:

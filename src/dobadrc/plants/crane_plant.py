@@ -20,6 +20,8 @@ fixed when a sweep varies the physical parameters.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from .base import Plant, _cfunc
@@ -106,14 +108,16 @@ def _functions(motors):
     return _FUNCS[motors]
 
 
-def _kernel_factory(motors):
-    def make():
-        fs = _functions(motors)
-        if fs[2] is None:
-            fs[2] = (_cfunc(fs[0]), _cfunc(fs[1]))
-        return fs[2]
+def _compiled(motors):
+    fs = _functions(motors)
+    if fs[2] is None:
+        fs[2] = (_cfunc(fs[0]), _cfunc(fs[1]))
+    return fs[2]
 
-    return make
+
+def _kernel_factory(motors):
+    """The compiled pair's factory, picklable (a partial of a module-level function)."""
+    return functools.partial(_compiled, motors)
 
 
 def crane_plant(

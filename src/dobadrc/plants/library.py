@@ -229,15 +229,16 @@ def chain(n: int = 2, beta: float = 1.0, x0=None) -> Plant:
 _COMPILED: dict = {}
 
 
+def _compiled_pair(f, h):
+    if (f, h) not in _COMPILED:
+        _COMPILED[(f, h)] = (_cfunc(f), _cfunc(h))
+    return _COMPILED[(f, h)]
+
+
 def _kernels(f, h):
-    """A factory of the compiled ``(f, h)`` pair, compiled once per process (disk-cached)."""
-
-    def make():
-        if (f, h) not in _COMPILED:
-            _COMPILED[(f, h)] = (_cfunc(f), _cfunc(h))
-        return _COMPILED[(f, h)]
-
-    return make
+    """A factory of the compiled ``(f, h)`` pair, compiled once per process (disk-cached);
+    a ``functools.partial`` of module-level names, so that a plant pickles (Dask workers)."""
+    return functools.partial(_compiled_pair, f, h)
 
 
 BUILTIN = {"pendulum": pendulum, "dc_motor": dc_motor, "two_mass": two_mass, "chain": chain}

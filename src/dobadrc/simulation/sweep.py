@@ -9,6 +9,7 @@ progress bar goes to stderr.  An unstable run is a row with ``stable=false``, ne
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import math
 import os
@@ -23,7 +24,10 @@ from .budget import check_sweep
 from .engines import ENGINES, run_batch, simulate
 
 __all__ = [
+    "InProcess",
+    "SweepJob",
     "SweepPoint",
+    "default_chunk",
     "beta_grid",
     "grid_points",
     "monte_carlo_points",
@@ -179,6 +183,72 @@ def csv_line(row, columns) -> str:
     return ",".join(out)
 
 
+@dataclass
+class SweepJob:
+    """What every run of a sweep shares, and the one function that runs a chunk of its points
+    (in this process or on a Dask worker: a job pickles, its plant's compiled callbacks are
+    rebuilt where it lands).
+
+    ``engine`` is the effective one (``"reference"`` where the plant is not compiled);
+    ``threads`` only sets the fast engine's parallelism (``None``: all cores) and is not part
+    of any run's definition.
+    """
+
+    scenario: object
+    engine: str
+    rtol: float
+    atol: float
+    param_names: tuple
+    extra: object = None
+    columns_extra: tuple = ()
+    threads: int | None = None
+
+    def columns(self, with_sample: bool) -> list:
+        """The CSV columns of this job's rows."""
+        cols = list(BASE_COLUMNS) + list(self.param_names)
+        if with_sample:
+            cols.append("sample")
+        cols += [f"ISE_{n}" for n in self.scenario.channel_names] + list(RESULT_COLUMNS)
+        return cols + list(self.columns_extra)
+
+    def run(self, points) -> list[dict]:
+        """Rows of ``points``, in order (the fast engine integrates them in parallel, one
+        kernel call per scheme)."""
+        if self.engine == "fast":
+            import numba
+
+            threads = self.threads or numba.config.NUMBA_NUM_THREADS
+            numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
+            results = _fast_batch(self.scenario, points, self.rtol, self.atol)
+        else:
+            results = [
+                simulate(point_scenario(self.scenario, p), "reference", False, self.rtol, self.atol)
+                for p in points
+            ]
+        pairs = zip(points, results, strict=True)
+        return [_row(p, r, self.param_names, self.extra) for p, r in pairs]
+
+
+class InProcess:
+    """The default executor: runs the chunks one after another in this process."""
+
+    def map(self, job: SweepJob, chunks):
+        """Yield ``(index, rows)`` of every chunk as it finishes."""
+        for i, part in enumerate(chunks):
+            yield i, job.run(part)
+
+
+def default_chunk(engine: str, threads: int | None = None) -> int:
+    """Runs per chunk: ``16 x threads`` for the fast engine (the batch kernel's parallel
+    width, kept busy), one for the reference engine (each run is slow; nothing is lost)."""
+    if engine != "fast":
+        return 1
+    import numba
+
+    cores = numba.config.NUMBA_NUM_THREADS
+    return max(16, 16 * min(threads or cores, cores))
+
+
 def run_sweep(
     scenario,
     points,
@@ -191,6 +261,8 @@ def run_sweep(
     atol: float | None = None,
     extra=None,
     columns_extra=(),
+    store=None,
+    executor=None,
 ) -> list[dict]:
     """Run every point; returns one row (dict) per point, in order.
 
@@ -207,11 +279,18 @@ def run_sweep(
         Progress bar on stderr.
     csv_path : str, optional
         Rows are appended here as they finish (the header first); a temporary name is used
-        until the sweep is complete.
+        until the sweep is complete, when the file is rewritten in the order of ``points``.
     chunk : int, optional
-        Runs per parallel batch (default ``16 * threads``).
+        Runs per chunk (:func:`default_chunk`): the unit of parallel work, of shipping to an
+        executor and of committing to a store.
     extra : callable, optional
         ``extra(result) -> dict`` of more columns (``columns_extra`` names them).
+    store : dobadrc.store.ResultStore, optional
+        Runs already in the store are not computed again (their rows come from it); every
+        finished chunk is committed to it in one transaction.
+    executor : optional
+        Where chunks run: :class:`InProcess` (default) or :class:`dobadrc.store.DaskExecutor`;
+        anything with ``map(job, chunks)`` yielding ``(index, rows)`` as chunks finish.
 
     Returns
     -------
@@ -223,53 +302,56 @@ def run_sweep(
         raise ValueError(f"engine must be one of {', '.join(ENGINES)} (got {engine!r})")
     points = list(points)
     check_sweep(len(points))
-    param_names = sorted({k for p in points for k in p.params})
-    columns = list(BASE_COLUMNS) + param_names
-    if any(p.sample >= 0 for p in points):
-        columns.append("sample")
-    columns += [f"ISE_{n}" for n in scenario.channel_names] + list(RESULT_COLUMNS)
-    columns += list(columns_extra)
     if engine == "fast" and scenario.plant.kernels() is None:
         engine = "reference"
-    tmp = None
-    fh = None
-    if csv_path:
-        tmp = csv_path + ".partial"
-        fh = open(tmp, "w")  # noqa: SIM115
-        fh.write(",".join(columns) + "\n")
-    bar = Progress(len(points), f"sweep ({engine})", progress)
-    rows: list[dict] = []
-    rtol = scenario.solver.rtol if rtol is None else rtol
-    atol = scenario.solver.atol if atol is None else atol
-    try:
-        if engine == "fast":
-            import numba
-
-            threads = workers or numba.config.NUMBA_NUM_THREADS
-            numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
-            size = chunk or max(16, 16 * numba.get_num_threads())
-            for k in range(0, len(points), size):
-                part = points[k : k + size]
-                results = _fast_batch(scenario, part, rtol, atol)
-                new = [_row(p, r, param_names, extra) for p, r in zip(part, results, strict=True)]
-                rows += new
-                if fh:
-                    fh.write("".join(csv_line(r, columns) + "\n" for r in new))
-                    fh.flush()
-                bar.update(len(part))
-        else:
-            for p in points:
-                res = simulate(point_scenario(scenario, p), "reference", False, rtol, atol)
-                row = _row(p, res, param_names, extra)
-                rows.append(row)
-                if fh:
-                    fh.write(csv_line(row, columns) + "\n")
-                    fh.flush()
-                bar.update(1)
-    finally:
+    job = SweepJob(
+        scenario,
+        engine,
+        scenario.solver.rtol if rtol is None else float(rtol),
+        scenario.solver.atol if atol is None else float(atol),
+        tuple(sorted({k for p in points for k in p.params})),
+        extra,
+        tuple(columns_extra),
+        workers,
+    )
+    columns = job.columns(any(p.sample >= 0 for p in points))
+    rows: list = [None] * len(points)
+    todo = list(range(len(points)))
+    if store is not None:
+        found = store.begin(job, points)  # index -> stored row, for runs already done
+        for i, row in found.items():
+            rows[i] = row
+        todo = [i for i in todo if i not in found]
+        todo = list({store.key_of(i): i for i in todo}.values())  # a run once, however named
+    size = chunk or default_chunk(engine, workers)
+    parts = [todo[k : k + size] for k in range(0, len(todo), size)]
+    tmp = csv_path + ".partial" if csv_path else None
+    skipped = len(points) - len(todo)
+    label = f"sweep ({engine}" + (f"; {skipped} runs already stored)" if skipped else ")")
+    bar = Progress(len(todo), label, progress)
+    with open(tmp, "w") if tmp else contextlib.nullcontext() as fh:
         if fh:
-            fh.close()
+            fh.write(",".join(columns) + "\n")
+        chunks = [[points[i] for i in part] for part in parts]
+        for c, new in (executor or InProcess()).map(job, chunks):
+            done = list(zip(parts[c], new, strict=True))
+            for i, row in done:
+                rows[i] = row
+            if store is not None:
+                store.add([(store.key_of(i), points[i], row) for i, row in done])
+            if fh:
+                fh.write("".join(csv_line(r, columns) + "\n" for r in new))
+                fh.flush()
+            bar.update(len(new))
+    if store is not None:
+        for i, row in enumerate(rows):  # duplicates of a run computed under another index
+            if row is None:
+                rows[i] = store.row_of(i, points[i])
+        store.finish()
     if tmp:
+        with open(tmp, "w") as fh:  # complete: in the order of the points
+            fh.write(",".join(columns) + "\n")
+            fh.write("".join(csv_line(r, columns) + "\n" for r in rows))
         os.replace(tmp, csv_path)
     return rows
 

@@ -1,0 +1,110 @@
+"""Run keys (issue 13): a hash of the complete specification of a run.
+
+Invariants tested: the same specification gives the same key in another process; a change
+of any element that defines a run (scheme, beta scale, a plant parameter by one ulp, the
+sample time, the tolerances, the engine, the code of a user's plant function, the package
+version) gives another key; the thread count and the Monte Carlo sample index do not."""
+
+import json
+import math
+import subprocess
+import sys
+
+import pytest
+
+from dobadrc.experiments.crane import CraneScenario
+from dobadrc.simulation import SweepPoint
+from dobadrc.simulation.config import load_config
+from dobadrc.simulation.sweep import SweepJob
+from dobadrc.store.keys import base_digest, canonical, digest, point_key
+
+
+def _job(scenario=None, **kw):
+    sc = scenario or CraneScenario().to_scenario()
+    args = dict(engine="fast", rtol=1e-8, atol=1e-8, param_names=())
+    args.update(kw)
+    return SweepJob(sc, **args)
+
+
+def test_floats_are_exact_and_nan_is_keyed():
+    assert canonical(1.0) != canonical(math.nextafter(1.0, 2.0))
+    assert canonical(float("nan")) == canonical(float("nan"))  # NaN keys equal (hex "nan")
+    assert digest({"a": 1.0, "b": 2}) == digest({"b": 2, "a": 1.0})  # key order is irrelevant
+    with pytest.raises(TypeError, match="cannot describe"):
+        canonical(object.__new__(type("Opaque", (), {"__slots__": ()})))
+
+
+def test_same_spec_same_key_in_another_process():
+    base = base_digest(_job())
+    code = ("from dobadrc.experiments.crane import CraneScenario\n"
+            "from dobadrc.simulation.sweep import SweepJob\n"
+            "from dobadrc.store.keys import base_digest\n"
+            "print(base_digest(SweepJob(CraneScenario().to_scenario(), 'fast', 1e-8, 1e-8, ())))")  # fmt: skip
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == base
+
+
+def test_every_element_of_a_run_changes_its_key(monkeypatch):
+    base = base_digest(_job())
+    p = SweepPoint("dob_adrc", 1.0, {"m2": 50.0})
+    key = point_key(base, p)
+    assert point_key(base, SweepPoint("dob_adrc", 1.0, {"m2": 50.0}, sample=7)) == key
+    assert base_digest(_job(threads=1)) == base  # parallelism does not change a result
+    changed = [
+        point_key(base, SweepPoint("roeso_adrc", 1.0, {"m2": 50.0})),
+        point_key(base, SweepPoint("dob_adrc", math.nextafter(1.0, 2.0), {"m2": 50.0})),
+        point_key(base, SweepPoint("dob_adrc", 1.0, {"m2": math.nextafter(50.0, 0.0)})),
+        point_key(base, SweepPoint("dob_adrc", 1.0, {"m1": 50.0})),
+        point_key(base_digest(_job(CraneScenario(sample_time=1e-3).to_scenario())), p),
+        point_key(base_digest(_job(CraneScenario(disturbance="voltage").to_scenario())), p),
+        point_key(base_digest(_job(rtol=1e-9)), p),
+        point_key(base_digest(_job(engine="reference")), p),
+        point_key(base_digest(_job(columns_extra=("x",))), p),
+    ]
+    import dobadrc
+
+    monkeypatch.setattr(dobadrc, "__version__", "0.0.0-other")
+    changed.append(point_key(base_digest(_job()), p))
+    assert len(set(changed)) == len(changed) and key not in changed
+
+
+PLANT = """
+import numpy as np
+GAIN = {gain}
+def rhs(t, x, u, p):
+    return np.array([x[1], (u[0] - p[1] * x[1] - GAIN * np.sin(x[0])) / p[0]])
+def out(t, x, u, p):
+    return np.array([x[0]])
+"""
+
+CONFIG = """
+t_final = 1.0
+[plant]
+kind = "python"
+file = "plant.py"
+rhs = "rhs"
+output = "out"
+x0 = [0.0, 0.0]
+[plant.params]
+J = 0.2
+b = 0.05
+[[channel]]
+output = 0
+input = 0
+order = 2
+beta = 5.0
+wn = 5.0
+zeta = 1.0
+eps = 0.2
+"""
+
+
+def test_a_users_plant_function_is_keyed_by_its_code_and_globals(tmp_path):
+    (tmp_path / "c.toml").write_text(CONFIG)
+    keys = []
+    for gain in ("2.0", "2.0", "2.5"):
+        (tmp_path / "plant.py").write_text(PLANT.format(gain=gain))
+        keys.append(base_digest(_job(load_config(str(tmp_path / "c.toml")))))
+    assert keys[0] == keys[1] != keys[2]  # a global the function reads is part of its key
+    text = json.dumps(canonical(load_config(str(tmp_path / "c.toml")).plant))
+    assert "dobadrc_user_plant.rhs" in text  # the wrapped user function, not only our wrapper
