@@ -36,10 +36,13 @@ def test_floats_are_exact_and_nan_is_keyed():
 
 def test_same_spec_same_key_in_another_process():
     base = base_digest(_job())
-    code = ("from dobadrc.experiments.crane import CraneScenario\n"
-            "from dobadrc.simulation.sweep import SweepJob\n"
-            "from dobadrc.store.keys import base_digest\n"
-            "print(base_digest(SweepJob(CraneScenario().to_scenario(), 'fast', 1e-8, 1e-8, ())))")  # fmt: skip
+    code = (
+        "from dobadrc.experiments.crane import CraneScenario\n"
+        "from dobadrc.simulation.sweep import SweepJob\n"
+        "from dobadrc.store.keys import base_digest\n"
+        "sc = CraneScenario().to_scenario()\n"
+        "print(base_digest(SweepJob(sc, 'fast', 1e-8, 1e-8, ())))"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == base
 
