@@ -17,6 +17,7 @@ from .design import add_design
 from .export_c import add_export_c
 from .reproduce import add_reproduce
 from .results import add_results
+from .robust import add_robust
 from .run import add_run
 from .sweep import add_sweep
 
@@ -33,6 +34,7 @@ _COMMANDS = [
     add_compare,
     add_export_c,
     add_results,
+    add_robust,
 ]
 
 

@@ -1,0 +1,240 @@
+"""Loop margins of a controller on its nominal chain, continuous or sampled (issue 12).
+
+The loop is broken at the plant input, with ``u = -C(s) e`` (so ``C = -H`` for the design's
+``u = H(s) e``, :meth:`e_to_u`)::
+
+    r=0 --(+)--> [ C(s) ] --u--> [ P(s) = beta / s^n ] --e--+
+          ^-                                                 |
+          +--------------------------------------------------+
+
+    L(s) = P(s) C(s)          (z = exp(j w Ts) and the ZOH chain for a sampled loop)
+
+These loops are conditionally stable (the chain has n poles at s = 0), so a gain margin has
+two sides: ``gain_margin_lower`` (the largest factor k < 1 on L at which the closed loop is
+unstable) and ``gain_margin_upper`` (the smallest k > 1), each from the exact crossing gains
+``k = -1 / L(jw)`` at the phase crossovers (``Im L(jw) = 0``, polynomial roots for a
+continuous loop), ``None`` where there is none.  Phase margin: the smallest over all gain
+crossovers (``|L(jw)| = 1``), ``crossover_rad_s`` where it occurs; delay margin: the smallest
+``PM [rad] / w`` over them.  Disk margin (balanced, skew 0; Seiler, Packard and Gahinet,
+"An introduction to disk margins", IEEE CSM 2020): ``alpha = 1 / max_w |S(jw) - 1/2|``, with
+the gain range ``[(2 - alpha)/(2 + alpha), (2 + alpha)/(2 - alpha)]`` and phase
+``+-2 atan(alpha/2)`` it guarantees.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from scipy import optimize
+
+__all__ = ["LoopMargins", "loop_gain", "loop_margins"]
+
+
+@dataclass(frozen=True)
+class LoopMargins:
+    """Margins of one loop (see module docstring); gains are factors on ``L``, not dB."""
+
+    gain_margin_lower: float | None
+    gain_margin_upper: float | None
+    phase_margin_deg: float | None
+    crossover_rad_s: float | None
+    delay_margin_s: float | None
+    disk_margin: float
+    disk_gain_range: tuple
+    disk_phase_deg: float
+    gain_crossovers_rad_s: tuple
+    phase_crossovers_rad_s: tuple
+    sample_time: float | None = None
+
+    def to_dict(self) -> dict:
+        """JSON-ready (tuples as lists)."""
+        d = asdict(self)
+        for k, v in d.items():
+            if isinstance(v, tuple):
+                d[k] = list(v)
+        return d
+
+
+@dataclass(frozen=True)
+class LoopGain:
+    """``L`` as a SISO state space ``(A, B, C, D)``, continuous (``Ts = None``) or sampled
+    (sample time ``Ts`` [s]); evaluated and closed through its matrices (accurate where the
+    polynomial coefficients are not: n poles at s = 0, or at z = 1)."""
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: float
+    Ts: float | None = None
+
+    def __call__(self, omega):
+        """``L(j w)`` or ``L(exp(j w Ts))`` for ``w`` [rad/s] (``inf`` at a pole)."""
+        w = np.atleast_1d(np.asarray(omega, dtype=float))
+        x = 1j * w if self.Ts is None else np.exp(1j * w * self.Ts)
+        eye = np.eye(self.A.shape[0])
+        out = np.empty(x.size, dtype=complex)
+        for k in range(0, x.size, 1024):  # batched solves of (x I - A) v = B
+            xs = x[k : k + 1024]
+            M = xs[:, None, None] * eye - self.A
+            v = np.linalg.solve(M, np.broadcast_to(self.B, (xs.size, self.B.size))[..., None])
+            out[k : k + xs.size] = v[..., 0] @ self.C + self.D
+        return out if np.ndim(omega) else out[0]
+
+    def to_control(self):
+        """As a ``control.StateSpace``."""
+        import control
+
+        args = (self.A, self.B[:, None], self.C[None, :], [[self.D]])
+        return control.ss(*args) if self.Ts is None else control.ss(*args, self.Ts)
+
+    def closed(self, k: float) -> np.ndarray:
+        """The state matrix of ``1 + k L`` closed (``u = -k y``)."""
+        return self.A - k * np.outer(self.B, self.C) / (1.0 + k * self.D)
+
+    def excess(self, k: float) -> float:
+        """Largest real part (continuous) or spectral radius - 1 (sampled) of the loop
+        closed with gain ``k``: negative when stable."""
+        lam = np.linalg.eigvals(self.closed(k))
+        return float(np.max(lam.real)) if self.Ts is None else float(np.max(np.abs(lam))) - 1
+
+    def stable(self, k: float) -> bool:
+        """Whether ``1 + k L`` closes a stable loop."""
+        return self.excess(k) < 0.0
+
+
+def _closed_u_applied(disc, delay: bool):
+    """``(A, B, C, D)`` from e to the applied input of a discrete controller whose
+    ``u_applied`` input is its own output (one sample later with ``delay``)."""
+    Phi, G, Cx, D = disc.Phi, disc.Gamma, disc.C[0], disc.D[0]
+    ge, gu, de, du = G[:, 0], G[:, 1], D[0], D[1]
+    m = Phi.shape[0]
+    if not delay:
+        A = Phi + np.outer(gu, Cx) / (1.0 - du)
+        B = ge + gu * de / (1.0 - du)
+        return A, B, Cx / (1.0 - du), de / (1.0 - du)
+    A = np.zeros((m + 1, m + 1))  # state (x, u_previous)
+    A[:m, :m], A[:m, m] = Phi, gu
+    A[m, :m], A[m, m] = Cx, du
+    B = np.concatenate([ge, [de]])
+    C = np.zeros(m + 1)
+    C[m] = 1.0
+    return A, B, C, 0.0
+
+
+def _series(p, c):
+    """``p`` after ``c`` (SISO state spaces as tuples): ``y = P(C(e))``."""
+    Ap, Bp, Cp, Dp = p
+    Ac, Bc, Cc, Dc = c
+    n, m = Ap.shape[0], Ac.shape[0]
+    A = np.block([[Ap, np.outer(Bp, Cc)], [np.zeros((m, n)), Ac]])
+    B = np.concatenate([Bp * Dc, Bc])
+    C = np.concatenate([Cp, Dp * Cc])
+    return A, B, C, Dp * Dc
+
+
+def loop_gain(controller, discrete=None, delay: bool = False) -> LoopGain:
+    """``L = P C`` of ``controller`` on its chain ``beta / s^n`` (see module docstring).
+
+    Parameters
+    ----------
+    controller : ROESOADRC, DOBADRC, LESOADRC or PID
+    discrete : DiscreteSystem, optional
+        The sampled controller (``discretize_controller``); then ``L(z)`` with the ZOH chain.
+    delay : bool
+        One sample of computational delay in the sampled loop.
+    """
+    n, beta = controller.n, controller.beta
+    c_e = np.zeros(n)
+    c_e[0] = 1.0
+    if discrete is None:
+        sysc = controller.system().close_loop("u", "u_applied")  # inputs (e,), u = H e
+        iu = sysc.index("u")
+        ctrl = (sysc.A, -sysc.B[:, 0], sysc.C[iu], -float(sysc.D[iu, 0]))  # C = -H
+        A, b = np.eye(n, k=1), np.zeros(n)
+        b[-1] = beta
+        return LoopGain(*_series((A, b, c_e, 0.0), ctrl))
+    from ..design.discrete import chain_zoh
+
+    Phi, gam = chain_zoh(n, discrete.Ts)
+    A, B, C, D = _closed_u_applied(discrete, delay)
+    ctrl = (A, -B, C, -D)
+    return LoopGain(*_series((Phi, beta * gam, c_e, 0.0), ctrl), discrete.Ts)
+
+
+def _grid(L: LoopGain, points=20000) -> np.ndarray:
+    lam = np.abs(np.linalg.eigvals(L.A))
+    if L.Ts is not None:
+        top = math.pi / L.Ts
+        return np.logspace(math.log10(top) - 9, math.log10(top * (1 - 1e-9)), points)
+    lam = lam[lam > 1e-9]
+    lo, hi = (lam.min(), lam.max()) if lam.size else (1.0, 1.0)
+    return np.logspace(math.log10(lo) - 5, math.log10(hi) + 5, points)
+
+
+def _roots(f, w):
+    """Roots of ``f`` on the grid ``w``: sign changes refined by Brent's method."""
+    v = f(w)
+    out = []
+    for i in np.nonzero(np.sign(v[:-1]) * np.sign(v[1:]) < 0)[0]:
+        out.append(optimize.brentq(lambda x: float(f(np.array([x]))[0]), w[i], w[i + 1],
+                                   xtol=1e-15, rtol=1e-15))  # fmt: skip
+    return np.array(out)
+
+
+def _disk(L: LoopGain, w) -> float:
+    g = np.abs(1.0 / (1.0 + L(w)) - 0.5)
+    i = int(np.argmax(g))
+    lo, hi = w[max(i - 1, 0)], w[min(i + 1, w.size - 1)]
+    res = optimize.minimize_scalar(lambda x: -abs(1.0 / (1.0 + L(x)) - 0.5), bounds=(lo, hi),
+                                   method="bounded", options={"xatol": 1e-12 * hi})  # fmt: skip
+    return 1.0 / max(g[i], -res.fun)
+
+
+def loop_margins(L: LoopGain) -> LoopMargins:
+    """Margins of the loop gain ``L`` (:func:`loop_gain`); see the module docstring.
+
+    Examples
+    --------
+    >>> from dobadrc.design import ROESOADRC, tuning_from_bandwidth
+    >>> c = ROESOADRC(2, 1.0, tuning_from_bandwidth(2, 1.0, 1.0, 0.2))
+    >>> m = loop_margins(loop_gain(c))
+    >>> round(m.phase_margin_deg, 2), round(m.gain_margin_lower, 4), m.gain_margin_upper
+    (52.75, 0.122, None)
+    """
+    if not L.stable(1.0):
+        raise ValueError("the nominal closed loop is unstable: margins are not defined")
+    w = _grid(L)
+    wpc = _roots(lambda x: np.imag(L(x)), w)
+    ks = []
+    for wi in wpc:
+        v = complex(L(wi))
+        k = -1.0 / v.real if v.real < 0 else None  # 1 + k L = 0 at k = -1/L > 0
+        if k is not None and L.stable(k * (1 - 1e-7)) != L.stable(k * (1 + 1e-7)):
+            ks.append(k)  # the loop changes stability there (not a touch of the axis)
+    lower = max((k for k in ks if k < 1.0), default=None)
+    upper = min((k for k in ks if k > 1.0), default=None)
+    wgc = _roots(lambda x: np.log(np.abs(L(x))), w)
+    pm = [(180.0 + math.degrees(np.angle(L(x)))) % 360.0 for x in wgc]
+    pm = [p - 360.0 if p > 180.0 else p for p in pm]
+    i = int(np.argmin(pm)) if pm else None
+    dm = [math.radians(p) / x for p, x in zip(pm, wgc, strict=True) if p > 0]
+    alpha = _disk(L, w)
+    if alpha < 2:
+        rng = ((2 - alpha) / (2 + alpha), (2 + alpha) / (2 - alpha))
+    else:
+        rng = (0.0, math.inf)
+    return LoopMargins(
+        gain_margin_lower=lower,
+        gain_margin_upper=upper,
+        phase_margin_deg=pm[i] if pm else None,
+        crossover_rad_s=float(wgc[i]) if pm else None,
+        delay_margin_s=min(dm) if dm else None,
+        disk_margin=alpha,
+        disk_gain_range=rng,
+        disk_phase_deg=math.degrees(2 * math.atan(alpha / 2)),
+        gain_crossovers_rad_s=tuple(float(w) for w in wgc),
+        phase_crossovers_rad_s=tuple(float(w) for w in wpc),
+        sample_time=L.Ts,
+    )

@@ -1,0 +1,161 @@
+"""``dobadrc robust``: loop margins and the controller-beta stability interval of one design
+on its nominal chain ``e^(n) = beta u + xi``, continuous or sampled."""
+
+from __future__ import annotations
+
+import json
+
+from .._json import json_safe
+from .common import UsageError
+from .design import add_controller_flags, controller_from_args
+
+__all__ = ["add_robust"]
+
+
+def add_robust(sub):
+    """Register the ``robust`` command on the sub-parsers ``sub``."""
+    p = sub.add_parser(
+        "robust",
+        help="loop margins and the beta-scale stability interval on the nominal chain",
+        description="Margins of the loop gain P(s) C(s) (u = -C(s) e, plant beta / s^n): "
+        "lower and upper gain margins (these loops are conditionally stable), the smallest "
+        "phase margin over all gain crossovers, the delay margin and the disk margin; and the "
+        "exact interval of beta scales s (controller designed with s * beta) for which the "
+        "loop stays stable. With --sample-time: the sampled-data loop (ZOH plant).",
+    )
+    add_controller_flags(p, required=False)
+    p.set_defaults(beta=1.0, order=None, scheme=None)
+    p.add_argument("--beta-interval", action="store_true", help="the beta-scale interval")
+    p.add_argument("--margins", action="store_true", help="the loop margins")
+    p.add_argument("--sample-time", type=float, metavar="TS", help="sampled loop, Ts [s]")
+    p.add_argument("--discretization", choices=("zoh", "tustin", "euler", "direct"),
+                   default="tustin", help="with --sample-time (default: tustin)")  # fmt: skip
+    p.add_argument("--delay", action="store_true", help="with --sample-time: one sample delay")
+    p.add_argument(
+        "--config",
+        metavar="F",
+        help="a plant instead of the nominal chain: a "
+        "generic config ([plant]) or a crane scenario file, linearised at its "
+        "operating point (the beta interval and --param-interval)",
+    )
+    p.add_argument(
+        "--crane",
+        action="store_true",
+        help="the default crane scenario (as --config with no file); --scheme picks the scheme",
+    )
+    p.add_argument("--param-interval", action="append", default=[], metavar="NAME",
+                   help="with --config/--crane: the stable scale interval of this plant "
+                   "parameter (repeatable)")  # fmt: skip
+    p.add_argument("--json", action="store_true", help="print a JSON object")
+    p.set_defaults(func=_run_robust)
+
+
+def _run_robust(args):
+    from ..analysis.intervals import beta_interval
+    from ..analysis.margins import loop_gain, loop_margins
+    from ..design import discretize_controller
+
+    if args.config or args.crane:
+        return _run_plant(args)
+    if args.param_interval:
+        raise UsageError("--param-interval acts on a plant: give --config F or --crane")
+    if args.scheme is None or args.order is None:
+        raise UsageError("robust needs --scheme and --order (and a tuning)")
+    if args.order < 1:
+        raise UsageError("--order must be >= 1")
+    if args.sample_time is None and args.delay:
+        raise UsageError("--delay acts on --sample-time TS only; give it or drop it")
+    if args.sample_time is not None and not args.sample_time > 0:
+        raise UsageError("--sample-time must be > 0")
+    c = controller_from_args(args)
+    disc = None
+    if args.sample_time is not None:
+        disc = discretize_controller(c, args.sample_time, args.discretization)
+    both = not (args.margins or args.beta_interval)
+    out = {"scheme": args.scheme, "order": args.order, "beta": args.beta,
+           "sample_time": args.sample_time}  # fmt: skip
+    if disc is not None:
+        out.update(discretization=args.discretization, delay=args.delay)
+    try:
+        if args.beta_interval or both:
+            out.update(beta_interval(c, disc, args.delay))
+        if args.margins or both:
+            out.update(loop_margins(loop_gain(c, disc, args.delay)).to_dict())
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    if args.json:
+        print(json.dumps(json_safe(out), indent=2))
+        return 0
+    _print(out)
+    return 0
+
+
+def _run_plant(args):
+    from ..simulation.robust import beta_scale_interval, param_scale_interval
+
+    if args.config and args.crane:
+        raise UsageError("give --config F or --crane, not both")
+    if args.margins:
+        raise UsageError("--margins works on the nominal chain (--order, tuning); on a plant "
+                         "this version gives the beta and parameter intervals")  # fmt: skip
+    if args.config:
+        from ..simulation.config import is_generic_config, load_config
+
+        if is_generic_config(args.config):
+            sc = load_config(args.config)
+        else:
+            from ..experiments.crane import load_scenario
+
+            sc = load_scenario(args.config).to_scenario()
+    else:
+        from ..experiments.crane import CraneScenario
+
+        sc = CraneScenario().to_scenario()
+    if args.scheme:
+        try:
+            sc = sc.with_scheme(args.scheme)
+        except ValueError as exc:
+            raise UsageError(f"--scheme {args.scheme}: {exc}") from None
+    for name in args.param_interval:
+        sc.plant.param_index(name)  # a ValueError names the known parameters
+    out = {"plant": sc.plant.name, "scheme": args.scheme, "channels": list(sc.channel_names),
+           "method": "linearised at the operating point"}  # fmt: skip
+    try:
+        out.update(beta_scale_interval(sc))
+        out["param_intervals"] = {n: param_scale_interval(sc, n) for n in args.param_interval}
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    if args.json:
+        print(json.dumps(json_safe(out), indent=2))
+        return 0
+    lo, hi = out["beta_scale_min"], out["beta_scale_max"]
+    span = f"({_fmt(lo) if lo else '<= 1e-3'}, {_fmt(hi) if hi else '>= 1e3'})"
+    print(f"{out['plant']} ({args.scheme or 'scenario scheme'}), linearised: stable for beta "
+          f"scales in {span}")  # fmt: skip
+    for n, r in out["param_intervals"].items():
+        a, b = r["scale_min"], r["scale_max"]
+        print(f"  {n} = {r['nominal']:g} x ({_fmt(a) if a else '<= 1e-3'}, "
+              f"{_fmt(b) if b else '>= 1e3'})")  # fmt: skip
+    return 0
+
+
+def _fmt(v, unit=""):
+    return "none" if v is None else f"{v:.6g}{unit}"
+
+
+def _print(d):
+    loop = f"sampled, Ts = {d['sample_time']:g} s" if d["sample_time"] else "continuous"
+    print(f"{d['scheme']}, n = {d['order']}, {loop}")
+    if "beta_scale_min" in d:
+        lo = _fmt(d["beta_scale_min"]) if d["beta_scale_min"] is not None else "0 (unbounded)"
+        hi = _fmt(d["beta_scale_max"]) if d["beta_scale_max"] is not None else "inf (unbounded)"
+        print(f"  stable for beta scales in ({lo}, {hi})")
+    if "phase_margin_deg" in d:
+        print(f"  gain margins: lower {_fmt(d['gain_margin_lower'])}, upper "
+              f"{_fmt(d['gain_margin_upper'])} (factors on L)")  # fmt: skip
+        print(f"  phase margin {_fmt(d['phase_margin_deg'], ' deg')} at "
+              f"{_fmt(d['crossover_rad_s'], ' rad/s')}; delay margin "
+              f"{_fmt(d['delay_margin_s'], ' s')}")  # fmt: skip
+        g0, g1 = d["disk_gain_range"]
+        print(f"  disk margin {d['disk_margin']:.4g}: gains {g0:.4g}..{g1:.4g}, phase "
+              f"+-{d['disk_phase_deg']:.3g} deg")  # fmt: skip
