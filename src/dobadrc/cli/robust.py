@@ -46,6 +46,20 @@ def add_robust(sub):
     p.add_argument("--param-interval", action="append", default=[], metavar="NAME",
                    help="with --config/--crane: the stable scale interval of this plant "
                    "parameter (repeatable)")  # fmt: skip
+    p.add_argument(
+        "--noise",
+        action="store_true",
+        help="noise to input C S: its high-"
+        "frequency gain and (sampled) H2 norm; with --noise-sigma the RMS input",
+    )
+    p.add_argument(
+        "--noise-sigma",
+        type=float,
+        metavar="S",
+        help="sensor noise standard deviation per sample [units of e] (needs --sample-time)",
+    )
+    p.add_argument("--png", metavar="F", help="Bode magnitudes of C S and T for ROESO-ADRC and "
+                   "DOB+ADRC at this tuning (paper's --wn/--zeta/--eps)")  # fmt: skip
     p.add_argument("--json", action="store_true", help="print a JSON object")
     p.set_defaults(func=_run_robust)
 
@@ -71,7 +85,12 @@ def _run_robust(args):
     disc = None
     if args.sample_time is not None:
         disc = discretize_controller(c, args.sample_time, args.discretization)
-    both = not (args.margins or args.beta_interval)
+    if args.noise_sigma is not None and args.sample_time is None:
+        raise UsageError("--noise-sigma is per sample: give --sample-time TS")
+    if args.noise_sigma is not None and not args.noise_sigma >= 0:
+        raise UsageError("--noise-sigma must be >= 0")
+    noise = args.noise or args.noise_sigma is not None
+    both = not (args.margins or args.beta_interval or noise)
     out = {"scheme": args.scheme, "order": args.order, "beta": args.beta,
            "sample_time": args.sample_time}  # fmt: skip
     if disc is not None:
@@ -81,13 +100,32 @@ def _run_robust(args):
             out.update(beta_interval(c, disc, args.delay))
         if args.margins or both:
             out.update(loop_margins(loop_gain(c, disc, args.delay)).to_dict())
+        if noise:
+            from ..analysis.noise import noise_transfers
+
+            nt = noise_transfers(c, disc, args.delay)
+            out["noise_to_input_hf_gain"] = nt.high_frequency_gain()
+            out["noise_to_input_h2"] = nt.h2_input()
+            if args.noise_sigma is not None:
+                out["noise_sigma"] = args.noise_sigma
+                out["rms_input"] = args.noise_sigma * out["noise_to_input_h2"]
     except ValueError as exc:
         raise UsageError(str(exc)) from None
+    if args.png:
+        _figure(args, c)
     if args.json:
         print(json.dumps(json_safe(out), indent=2))
         return 0
     _print(out)
     return 0
+
+
+def _figure(args, c):
+    from ..analysis.noise import noise_figure
+    from .common import save_figure
+
+    fig = noise_figure(c.n, c.beta, c.tuning, Ts=args.sample_time)
+    save_figure(fig, args.png)
 
 
 def _run_plant(args):
@@ -159,3 +197,7 @@ def _print(d):
         g0, g1 = d["disk_gain_range"]
         print(f"  disk margin {d['disk_margin']:.4g}: gains {g0:.4g}..{g1:.4g}, phase "
               f"+-{d['disk_phase_deg']:.3g} deg")  # fmt: skip
+    if "noise_to_input_hf_gain" in d:
+        print(f"  noise to input |C S|: {d['noise_to_input_hf_gain']:.6g} at high frequency, "
+              f"H2 {d['noise_to_input_h2']:.6g}" + (f"; RMS input {d['rms_input']:.6g} for "
+              f"sigma {d['noise_sigma']:g}" if "rms_input" in d else ""))  # fmt: skip

@@ -1,0 +1,131 @@
+"""Measurement noise on the nominal chain: what it costs in control effort (issue 12).
+
+::
+
+                 n (sensor noise)
+                 |
+    u --> [ P = beta / s^n ] --e--(+)--> y --> [ -C ] --> u        (u = -C (e + n))
+
+    u / n = -C S      (S = 1 / (1 + P C): the noise-to-input transfer)
+    e / n = -T        (T = P C / (1 + P C): the noise-to-error transfer)
+
+The high-frequency gain of ``C S`` is that of the controller (``S -> 1``): its direct term,
+``|C(j inf)|``, in input units per unit of ``e`` (ROESO-ADRC and DOB+ADRC are biproper, so it
+is finite and nonzero: white noise of any density would need infinite effort in continuous
+time).  For the sampled loop, sensor noise is a sequence of independent samples of standard
+deviation ``sigma`` [units of e]; the RMS control input it causes is ``sigma * ||C S||_2``
+with the discrete H2 norm ``||G||_2^2 = sum_k g_k^2 = C_G P C_G' + D_G^2``, ``P`` the
+controllability Gramian (``P = A P A' + B B'``).  A continuous-time density ``S_n``
+[units^2/Hz, two-sided] sampled without anti-alias filter gives ``sigma^2 = S_n / Ts``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import linalg
+
+from .margins import _closed_u_applied
+
+__all__ = ["NoiseTransfers", "noise_figure", "noise_transfers", "rms_input"]
+
+
+class NoiseTransfers:
+    """``u/n = -C S`` and ``e/n = -T`` of one loop as SISO state spaces ``(A, B, C, D)``
+    (``Ts = None``: continuous)."""
+
+    def __init__(self, to_input, to_error, Ts):
+        self.to_input, self.to_error, self.Ts = to_input, to_error, Ts
+
+    def response(self, which: str, omega) -> np.ndarray:
+        """Frequency response of ``"to_input"`` or ``"to_error"`` at ``omega`` [rad/s]."""
+        A, B, C, D = getattr(self, which)
+        w = np.atleast_1d(np.asarray(omega, dtype=float))
+        x = 1j * w if self.Ts is None else np.exp(1j * w * self.Ts)
+        eye = np.eye(A.shape[0])
+        M = x[:, None, None] * eye - A
+        v = np.linalg.solve(M, np.broadcast_to(B, (x.size, B.size))[..., None])[..., 0]
+        return v @ C + D
+
+    def high_frequency_gain(self) -> float:
+        """``|C S|`` at infinite frequency (continuous) or at the Nyquist frequency."""
+        if self.Ts is None:
+            return abs(self.to_input[3])
+        return float(abs(self.response("to_input", [math.pi / self.Ts])[0]))
+
+    def h2_input(self) -> float:
+        """Discrete H2 norm of ``C S`` (``inf`` for a continuous loop with a direct term)."""
+        A, B, C, D = self.to_input
+        if self.Ts is None:
+            if D != 0.0:
+                return math.inf
+            P = linalg.solve_continuous_lyapunov(A, -np.outer(B, B))
+            return float(math.sqrt(C @ P @ C))
+        P = linalg.solve_discrete_lyapunov(A, np.outer(B, B))
+        return float(math.sqrt(C @ P @ C + D * D))
+
+
+def noise_transfers(controller, discrete=None, delay: bool = False) -> NoiseTransfers:
+    """The noise transfers of ``controller`` on its chain (module docstring); ``discrete``
+    (a ``DiscreteSystem``) and ``delay`` select the sampled loop with the ZOH chain."""
+    n, beta = controller.n, controller.beta
+    c_e = np.zeros(n)
+    c_e[0] = 1.0
+    if discrete is None:
+        sysc = controller.system().close_loop("u", "u_applied")  # u = H y
+        iu = sysc.index("u")
+        Ah, Bh, Ch, Dh = sysc.A, sysc.B[:, 0], sysc.C[iu], float(sysc.D[iu, 0])
+        Ap, bp = np.eye(n, k=1), np.zeros(n)
+        bp[-1] = beta
+        Ts = None
+    else:
+        from ..design.discrete import chain_zoh
+
+        Ap, gam = chain_zoh(n, discrete.Ts)
+        bp = beta * gam
+        Ah, Bh, Ch, Dh = _closed_u_applied(discrete, delay)
+        Ts = discrete.Ts
+    # u = H (c_e x + n), x' = Ap x + bp u: solve u = (Ch xc + Dh c_e x + Dh n)
+    m = Ah.shape[0]
+    A = np.block([[Ap + Dh * np.outer(bp, c_e), np.outer(bp, Ch)],
+                  [np.outer(Bh, c_e), Ah]])  # fmt: skip
+    B = np.concatenate([bp * Dh, Bh])
+    Cu = np.concatenate([Dh * c_e, Ch])
+    Ce = np.concatenate([c_e, np.zeros(m)])
+    return NoiseTransfers((A, B, Cu, Dh), (A, B, Ce, 0.0), Ts)
+
+
+def rms_input(controller, sigma: float, discrete, delay: bool = False) -> float:
+    """RMS control input [input units] of the sampled loop for sensor noise of standard
+    deviation ``sigma`` per sample [units of e] (``sigma * ||C S||_2``)."""
+    if not sigma >= 0:
+        raise ValueError(f"sigma must be >= 0 (got {sigma})")
+    return sigma * noise_transfers(controller, discrete, delay).h2_input()
+
+
+def noise_figure(n: int, beta: float, tuning, schemes=("roeso_adrc", "dob_adrc"),
+                 omega=None, Ts=None):  # fmt: skip
+    """Bode magnitudes of ``C S`` (noise to input) and ``T`` (noise to error) of each scheme
+    at matched tuning, the companion of Fig. 2; returns the matplotlib figure."""
+    import matplotlib.pyplot as plt
+
+    from ..design import discretize_controller, make_controller
+    from .frequency import frequency_grid
+
+    w = frequency_grid(1e-2, 1e3 if Ts is None else math.pi / Ts) if omega is None else omega
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
+    for scheme in schemes:
+        c = make_controller(scheme, n, beta, tuning)
+        d = None if Ts is None else discretize_controller(c, Ts, "tustin")
+        nt = noise_transfers(c, d)
+        for ax, which in zip(axes, ("to_input", "to_error"), strict=True):
+            ax.semilogx(w, 20 * np.log10(np.abs(nt.response(which, w))), label=scheme)
+    axes[0].set_title("|u / n| = |C S|  [dB, input units per unit of e]")
+    axes[1].set_title("|e / n| = |T|  [dB]")
+    axes[1].set_ylim(bottom=max(axes[1].get_ylim()[0], -160.0))  # a Tustin zero at Nyquist
+    for ax in axes:
+        ax.set_xlabel("frequency [rad/s]")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend()
+    return fig
