@@ -8,6 +8,8 @@ import json
 from .._json import json_safe
 from .common import UsageError
 from .design import add_controller_flags, controller_from_args
+from .robust_plant import add_plant_flags, run_plant
+from .robust_plant import fmt as _fmt
 
 __all__ = ["add_robust"]
 
@@ -31,35 +33,7 @@ def add_robust(sub):
     p.add_argument("--discretization", choices=("zoh", "tustin", "euler", "direct"),
                    default="tustin", help="with --sample-time (default: tustin)")  # fmt: skip
     p.add_argument("--delay", action="store_true", help="with --sample-time: one sample delay")
-    p.add_argument(
-        "--config",
-        metavar="F",
-        help="a plant instead of the nominal chain: a "
-        "generic config ([plant]) or a crane scenario file, linearised at its "
-        "operating point (the beta interval and --param-interval)",
-    )
-    p.add_argument(
-        "--crane",
-        action="store_true",
-        help="the default crane scenario (as --config with no file); --scheme picks the scheme",
-    )
-    p.add_argument("--param-interval", action="append", default=[], metavar="NAME",
-                   help="with --config/--crane: the stable scale interval of this plant "
-                   "parameter (repeatable)")  # fmt: skip
-    p.add_argument(
-        "--noise",
-        action="store_true",
-        help="noise to input C S: its high-"
-        "frequency gain and (sampled) H2 norm; with --noise-sigma the RMS input",
-    )
-    p.add_argument(
-        "--noise-sigma",
-        type=float,
-        metavar="S",
-        help="sensor noise standard deviation per sample [units of e] (needs --sample-time)",
-    )
-    p.add_argument("--png", metavar="F", help="Bode magnitudes of C S and T for ROESO-ADRC and "
-                   "DOB+ADRC at this tuning (paper's --wn/--zeta/--eps)")  # fmt: skip
+    add_plant_flags(p)
     p.add_argument("--json", action="store_true", help="print a JSON object")
     p.set_defaults(func=_run_robust)
 
@@ -70,7 +44,7 @@ def _run_robust(args):
     from ..design import discretize_controller
 
     if args.config or args.crane:
-        return _run_plant(args)
+        return run_plant(args)
     if args.param_interval:
         raise UsageError("--param-interval acts on a plant: give --config F or --crane")
     if args.scheme is None or args.order is None:
@@ -126,59 +100,6 @@ def _figure(args, c):
 
     fig = noise_figure(c.n, c.beta, c.tuning, Ts=args.sample_time)
     save_figure(fig, args.png)
-
-
-def _run_plant(args):
-    from ..simulation.robust import beta_scale_interval, param_scale_interval
-
-    if args.config and args.crane:
-        raise UsageError("give --config F or --crane, not both")
-    if args.margins:
-        raise UsageError("--margins works on the nominal chain (--order, tuning); on a plant "
-                         "this version gives the beta and parameter intervals")  # fmt: skip
-    if args.config:
-        from ..simulation.config import is_generic_config, load_config
-
-        if is_generic_config(args.config):
-            sc = load_config(args.config)
-        else:
-            from ..experiments.crane import load_scenario
-
-            sc = load_scenario(args.config).to_scenario()
-    else:
-        from ..experiments.crane import CraneScenario
-
-        sc = CraneScenario().to_scenario()
-    if args.scheme:
-        try:
-            sc = sc.with_scheme(args.scheme)
-        except ValueError as exc:
-            raise UsageError(f"--scheme {args.scheme}: {exc}") from None
-    for name in args.param_interval:
-        sc.plant.param_index(name)  # a ValueError names the known parameters
-    out = {"plant": sc.plant.name, "scheme": args.scheme, "channels": list(sc.channel_names),
-           "method": "linearised at the operating point"}  # fmt: skip
-    try:
-        out.update(beta_scale_interval(sc))
-        out["param_intervals"] = {n: param_scale_interval(sc, n) for n in args.param_interval}
-    except ValueError as exc:
-        raise UsageError(str(exc)) from None
-    if args.json:
-        print(json.dumps(json_safe(out), indent=2))
-        return 0
-    lo, hi = out["beta_scale_min"], out["beta_scale_max"]
-    span = f"({_fmt(lo) if lo else '<= 1e-3'}, {_fmt(hi) if hi else '>= 1e3'})"
-    print(f"{out['plant']} ({args.scheme or 'scenario scheme'}), linearised: stable for beta "
-          f"scales in {span}")  # fmt: skip
-    for n, r in out["param_intervals"].items():
-        a, b = r["scale_min"], r["scale_max"]
-        print(f"  {n} = {r['nominal']:g} x ({_fmt(a) if a else '<= 1e-3'}, "
-              f"{_fmt(b) if b else '>= 1e3'})")  # fmt: skip
-    return 0
-
-
-def _fmt(v, unit=""):
-    return "none" if v is None else f"{v:.6g}{unit}"
 
 
 def _print(d):

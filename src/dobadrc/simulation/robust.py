@@ -17,12 +17,21 @@ earlier, which only a simulated sweep shows (``dobadrc sweep``).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+
+import numpy as np
 
 from .arrays import build
 from .stability import spectral_abscissa
 from .sweep import SweepPoint, point_scenario
 
-__all__ = ["beta_scale_interval", "param_scale_interval", "scale_interval"]
+__all__ = [
+    "RobustSet",
+    "beta_scale_interval",
+    "param_scale_interval",
+    "robust_set",
+    "scale_interval",
+]
 
 
 def scale_interval(stable, lo=1e-3, hi=1e3, step=5e-3, rtol=1e-10) -> tuple:
@@ -73,3 +82,108 @@ def param_scale_interval(scenario, name: str, **kw) -> dict:
 
     lo, hi = scale_interval(stable, **kw)
     return {"param": name, "nominal": p0, "scale_min": lo, "scale_max": hi}
+
+
+@dataclass
+class RobustSet:
+    """Linearised stability over a sample of plants (:func:`robust_set`).
+
+    ``factors[i, j]`` scales parameter ``names[j]`` of sample ``i``; ``abscissa[i]`` is the
+    spectral abscissa [1/s] of the loop linearised there (``inf``: no operating point).
+    """
+
+    names: tuple
+    nominal: np.ndarray
+    factors: np.ndarray
+    abscissa: np.ndarray
+    spread: float
+    method: str
+
+    @property
+    def stable(self) -> np.ndarray:
+        """Verdict per sample (abscissa < 0)."""
+        return self.abscissa < 0
+
+    @property
+    def stable_fraction(self) -> float:
+        """Fraction of the samples whose linearised loop is stable."""
+        return float(np.mean(self.stable))
+
+    def worst(self) -> dict:
+        """The sample with the largest abscissa: ``{"abscissa": a, name: value, ...}``."""
+        i = int(np.argmax(np.where(np.isnan(self.abscissa), np.inf, self.abscissa)))
+        out = {"abscissa": float(self.abscissa[i])}
+        out.update({n: float(self.nominal[j] * self.factors[i, j])
+                    for j, n in enumerate(self.names)})  # fmt: skip
+        return out
+
+    def values(self) -> np.ndarray:
+        """Parameter values of every sample, shape ``(samples, len(names))``."""
+        return self.factors * self.nominal
+
+    def to_pandas(self):
+        """One row per sample: the parameter values, ``abscissa`` and ``stable``."""
+        import pandas as pd
+
+        df = pd.DataFrame(self.values(), columns=list(self.names))
+        df["abscissa"] = self.abscissa
+        df["stable"] = self.stable
+        return df
+
+    def plot(self, x: str, y: str, ax=None):
+        """The samples over parameters ``x`` and ``y``, stable and unstable marked."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots(figsize=(5.5, 4.5), constrained_layout=True)
+        v = self.values()
+        i, j = self.names.index(x), self.names.index(y)
+        ok = self.stable
+        ax.scatter(v[ok, i], v[ok, j], s=8, c="tab:green", label=f"stable ({ok.sum()})")
+        ax.scatter(v[~ok, i], v[~ok, j], s=8, c="tab:red", marker="x",
+                   label=f"unstable ({(~ok).sum()})")  # fmt: skip
+        ax.plot(self.nominal[i], self.nominal[j], "k*", ms=12, label="nominal")
+        ax.set_xlabel(x)
+        ax.set_ylabel(y)
+        ax.set_title(f"linearised stability, +-{100 * self.spread:g} % ({self.method})")
+        ax.legend(fontsize=8)
+        return ax
+
+
+def robust_set(scenario, spread: float = 0.1, names=None, samples: int = 1024,
+               seed: int = 0, method: str = "sobol") -> RobustSet:  # fmt: skip
+    """Linearised stability of ``scenario`` over the box ``p * (1 + spread * [-1, 1])`` of
+    the plant parameters ``names`` (default: all with a nonzero value).
+
+    ``method``: ``"sobol"`` (scrambled Sobol points, ``scipy.stats.qmc``; ``samples`` rounded
+    up to a power of two), ``"uniform"`` (independent uniform draws, the Monte Carlo of
+    ``dobadrc sweep --monte-carlo``) or ``"grid"`` (``samples`` points per parameter, for one
+    or two parameters).  Each sample is one linearisation (a few ms), no simulation.
+    """
+    if not 0 < spread < 1:
+        raise ValueError(f"spread must be in (0, 1) (got {spread})")
+    p = scenario.plant_params()
+    allnames = scenario.plant.param_names
+    names = tuple(names) if names else tuple(n for n, v in zip(allnames, p, strict=True) if v)
+    nominal = np.array([p[scenario.plant.param_index(n)] for n in names], dtype=float)
+    d = len(names)
+    if method == "sobol":
+        from scipy.stats import qmc
+
+        m = max(0, math.ceil(math.log2(max(samples, 1))))
+        u = qmc.Sobol(d, scramble=True, seed=seed).random_base2(m)
+    elif method == "uniform":
+        u = np.random.default_rng(seed).uniform(size=(samples, d))
+    elif method == "grid":
+        if d > 2:
+            raise ValueError("method 'grid' takes one or two parameters")
+        axes = [np.linspace(0.0, 1.0, samples)] * d
+        u = np.stack([g.ravel() for g in np.meshgrid(*axes, indexing="ij")], axis=1)
+    else:
+        raise ValueError(f"method must be sobol, uniform or grid (got {method!r})")
+    factors = 1.0 + spread * (2.0 * u - 1.0)
+    ab = np.empty(len(factors))
+    for i, f in enumerate(factors):
+        point = SweepPoint(None, 1.0, dict(zip(names, (nominal * f).tolist(), strict=True)))
+        ab[i] = spectral_abscissa(build(point_scenario(scenario, point)))
+    return RobustSet(names, nominal, factors, ab, spread, method)

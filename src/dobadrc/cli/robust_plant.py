@@ -1,0 +1,159 @@
+"""``dobadrc robust --config F`` / ``--crane``: stability of a configured loop linearised at
+its operating point: beta-scale and parameter-scale intervals, and the stable fraction over
+an uncertainty box (Sobol sample) with its worst combination and a plot over two
+parameters."""
+
+from __future__ import annotations
+
+import json
+
+from .._json import json_safe
+from .common import UsageError
+
+__all__ = ["add_plant_flags", "fmt", "run_plant"]
+
+
+def fmt(v, unit=""):
+    """A number for the text output (``none`` for ``None``)."""
+    return "none" if v is None else f"{v:.6g}{unit}"
+
+
+def add_plant_flags(p) -> None:
+    """The plant options of ``robust``."""
+    p.add_argument(
+        "--config",
+        metavar="F",
+        help="a plant instead of the nominal chain: a "
+        "generic config ([plant]) or a crane scenario file, linearised at its "
+        "operating point (the beta interval and --param-interval)",
+    )
+    p.add_argument(
+        "--crane",
+        action="store_true",
+        help="the default crane scenario (as --config with no file); --scheme picks the scheme",
+    )
+    p.add_argument("--param-interval", action="append", default=[], metavar="NAME",
+                   help="with --config/--crane: the stable scale interval of this plant "
+                   "parameter (repeatable)")  # fmt: skip
+    p.add_argument(
+        "--noise",
+        action="store_true",
+        help="noise to input C S: its high-"
+        "frequency gain and (sampled) H2 norm; with --noise-sigma the RMS input",
+    )
+    p.add_argument(
+        "--noise-sigma",
+        type=float,
+        metavar="S",
+        help="sensor noise standard deviation per sample [units of e] (needs --sample-time)",
+    )
+    p.add_argument("--png", metavar="F", help="the figure: with --noise, Bode magnitudes of "
+                   "C S and T for ROESO-ADRC and DOB+ADRC at this tuning; with --region, the "
+                   "robust set")  # fmt: skip
+    g = p.add_argument_group("robust stability over an uncertainty box (with --config/--crane)")
+    g.add_argument(
+        "--spread",
+        type=float,
+        metavar="P",
+        help="each parameter x (1 + P U(-1, 1)) "
+        "(gives the robust set: stable fraction, worst combination)",
+    )
+    g.add_argument("--samples", type=int, default=1024, help="Sobol points (default 1024)")
+    g.add_argument("--seed", type=int, default=0, help="Sobol scramble seed (default 0)")
+    g.add_argument(
+        "--params",
+        help="comma-separated parameters to vary (default: the "
+        "crane's physical ones, or every nonzero one)",
+    )
+    g.add_argument("--region", metavar="X,Y", help="plot the samples over these two "
+                   "parameters into --png F")  # fmt: skip
+
+
+def run_plant(args):
+    """``robust --config F`` / ``--crane``: intervals and the robust set of a plant."""
+    from ..simulation.robust import beta_scale_interval, param_scale_interval
+
+    if args.config and args.crane:
+        raise UsageError("give --config F or --crane, not both")
+    if args.margins:
+        raise UsageError("--margins works on the nominal chain (--order, tuning); on a plant "
+                         "this version gives the beta and parameter intervals")  # fmt: skip
+    if args.config:
+        from ..simulation.config import is_generic_config, load_config
+
+        if is_generic_config(args.config):
+            sc = load_config(args.config)
+        else:
+            from ..experiments.crane import load_scenario
+
+            sc = load_scenario(args.config).to_scenario()
+    else:
+        from ..experiments.crane import CraneScenario
+
+        sc = CraneScenario().to_scenario()
+    if args.scheme:
+        try:
+            sc = sc.with_scheme(args.scheme)
+        except ValueError as exc:
+            raise UsageError(f"--scheme {args.scheme}: {exc}") from None
+    for name in args.param_interval:
+        sc.plant.param_index(name)  # a ValueError names the known parameters
+    out = {"plant": sc.plant.name, "scheme": args.scheme, "channels": list(sc.channel_names),
+           "method": "linearised at the operating point"}  # fmt: skip
+    if args.spread is not None:
+        out.update(_robust_set(args, sc))
+    try:
+        out.update(beta_scale_interval(sc))
+        out["param_intervals"] = {n: param_scale_interval(sc, n) for n in args.param_interval}
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    if args.json:
+        print(json.dumps(json_safe(out), indent=2))
+        return 0
+    if "stable_fraction" in out:
+        print(f"robust set: {out['stable_fraction']:.4f} of {out['samples']} samples stable "
+              f"(+-{100 * args.spread:g} % of {len(out['varied'])} parameters); worst abscissa "
+              f"{out['worst']['abscissa']:.4g} 1/s")  # fmt: skip
+    lo, hi = out["beta_scale_min"], out["beta_scale_max"]
+    span = f"({fmt(lo) if lo else '<= 1e-3'}, {fmt(hi) if hi else '>= 1e3'})"
+    print(f"{out['plant']} ({args.scheme or 'scenario scheme'}), linearised: stable for beta "
+          f"scales in {span}")  # fmt: skip
+    for n, r in out["param_intervals"].items():
+        a, b = r["scale_min"], r["scale_max"]
+        print(f"  {n} = {r['nominal']:g} x ({fmt(a) if a else '<= 1e-3'}, "
+              f"{fmt(b) if b else '>= 1e3'})")  # fmt: skip
+    return 0
+
+
+def _robust_set(args, sc) -> dict:
+    from ..simulation.robust import robust_set
+
+    if not 0 < args.spread < 1:
+        raise UsageError(f"--spread must be in (0, 1) (got {args.spread})")
+    if args.samples < 1:
+        raise UsageError("--samples must be >= 1")
+    if args.params:
+        names = [n.strip() for n in args.params.split(",") if n.strip()]
+    elif sc.plant.name == "crane":
+        from ..plants.crane_plant import PHYSICAL_PARAMS
+
+        names = [p for p in PHYSICAL_PARAMS if p != "g"]
+    else:
+        names = None
+    for n in names or ():
+        sc.plant.param_index(n)
+    region = None
+    if args.region:
+        region = [r.strip() for r in args.region.split(",")]
+        if len(region) != 2 or not args.png:
+            raise UsageError("--region takes X,Y (two parameters) and needs --png F")
+    r = robust_set(sc, args.spread, names, args.samples, args.seed)
+    if region:
+        for n in region:
+            if n not in r.names:
+                raise UsageError(f"--region: {n} is not a varied parameter")
+        from .common import save_figure
+
+        save_figure(r.plot(*region).figure, args.png)
+    return {"stable_fraction": r.stable_fraction, "samples": len(r.abscissa),
+            "varied": list(r.names), "spread": args.spread, "worst": r.worst()}  # fmt: skip
