@@ -15,8 +15,9 @@ is finite and nonzero: white noise of any density would need infinite effort in 
 time).  For the sampled loop, sensor noise is a sequence of independent samples of standard
 deviation ``sigma`` [units of e]; the RMS control input it causes is ``sigma * ||C S||_2``
 with the discrete H2 norm ``||G||_2^2 = sum_k g_k^2 = C_G P C_G' + D_G^2``, ``P`` the
-controllability Gramian (``P = A P A' + B B'``).  A continuous-time density ``S_n``
-[units^2/Hz, two-sided] sampled without anti-alias filter gives ``sigma^2 = S_n / Ts``.
+controllability Gramian (``P = A P A' + B B'``, by Smith's doubling).  A continuous-time
+density ``S_n`` [units^2/Hz, two-sided] sampled without anti-alias filter gives
+``sigma^2 = S_n / Ts``.
 """
 
 from __future__ import annotations
@@ -62,8 +63,23 @@ class NoiseTransfers:
                 return math.inf
             P = linalg.solve_continuous_lyapunov(A, -np.outer(B, B))
             return float(math.sqrt(C @ P @ C))
-        P = linalg.solve_discrete_lyapunov(A, np.outer(B, B))
-        return float(math.sqrt(C @ P @ C + D * D))
+        return float(math.sqrt(C @ _gramian(A, B) @ C + D * D))
+
+
+def _gramian(A, B, tol=1e-15, steps=64):
+    """``P = sum_k A^k B B' A'^k`` by Smith's doubling (``P <- P + A P A'``, ``A <- A^2``):
+    accurate where the Lyapunov solver's linear system is ill-conditioned (poles near z = 1,
+    small Ts); raises for an unstable ``A``."""
+    if np.max(np.abs(np.linalg.eigvals(A))) >= 1.0:
+        raise ValueError("the sampled loop is unstable: its noise gain is infinite")
+    P = np.outer(B, B)
+    Ak = A.copy()
+    for _ in range(steps):
+        P = P + Ak @ P @ Ak.T
+        Ak = Ak @ Ak
+        if np.max(np.abs(Ak)) < tol:
+            return P
+    raise ValueError("noise gramian did not converge (a pole too close to the unit circle)")
 
 
 def noise_transfers(controller, discrete=None, delay: bool = False) -> NoiseTransfers:
