@@ -20,6 +20,7 @@ from .results import add_results
 from .robust import add_robust
 from .run import add_run
 from .sweep import add_sweep
+from .tune import add_tune
 
 __all__ = ["build_parser", "main"]
 
@@ -35,6 +36,7 @@ _COMMANDS = [
     add_export_c,
     add_results,
     add_robust,
+    add_tune,
 ]
 
 
