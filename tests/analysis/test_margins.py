@@ -191,3 +191,16 @@ def test_plant_intervals_bracket_a_stability_change_of_the_linearised_crane(caps
     hi = d["beta_scale_max"]
     assert spectral_abscissa(build(sc.with_channels(beta_scale=hi * (1 - 1e-4)))) < 0
     assert spectral_abscissa(build(sc.with_channels(beta_scale=hi * (1 + 1e-4)))) > 0
+    # one loop's gain margin with the other closed: scale only y2's controller gain
+    y2 = d["channel_intervals"]["y2"]
+    k = y2["gain_margin_lower"]
+    assert k == pytest.approx(1 / y2["beta_scale_max"], rel=1e-15)
+
+    def only_y2(scale):
+        y1c, y2c = sc.channels
+        return spectral_abscissa(build(sc.replace(channels=(y1c, y2c.replace(beta_scale=scale)))))
+
+    # here the abscissa crosses slowly (0.7 1/s per unit scale) under ~1e-3 1/s of
+    # finite-difference noise (measured), so this end is resolved to ~1e-3 relative only
+    top = y2["beta_scale_max"]
+    assert only_y2(top * (1 - 5e-3)) < 0 < only_y2(top * (1 + 5e-3))

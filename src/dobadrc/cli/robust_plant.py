@@ -105,6 +105,7 @@ def run_plant(args):
     try:
         out.update(beta_scale_interval(sc))
         out["param_intervals"] = {n: param_scale_interval(sc, n) for n in args.param_interval}
+        out["channel_intervals"] = {n: beta_scale_interval(sc, n) for n in sc.channel_names}
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     if args.json:
@@ -118,6 +119,10 @@ def run_plant(args):
     span = f"({fmt(lo) if lo else '<= 1e-3'}, {fmt(hi) if hi else '>= 1e3'})"
     print(f"{out['plant']} ({args.scheme or 'scenario scheme'}), linearised: stable for beta "
           f"scales in {span}")  # fmt: skip
+    for n, r in out["channel_intervals"].items():
+        print(f"  channel {n} alone: beta scales ({fmt(r['beta_scale_min'])}, "
+              f"{fmt(r['beta_scale_max'])}); gain margins lower {fmt(r['gain_margin_lower'])}, "
+              f"upper {fmt(r['gain_margin_upper'])} (other loops closed)")  # fmt: skip
     for n, r in out["param_intervals"].items():
         a, b = r["scale_min"], r["scale_max"]
         print(f"  {n} = {r['nominal']:g} x ({fmt(a) if a else '<= 1e-3'}, "

@@ -7,11 +7,13 @@ continuous or sampled).  From ``s = 1`` (which must be stable) the scale is step
 geometrically outward (ratio ``1 + step``, default 0.5 %) until the loop is unstable or the
 bound (``1e-3`` / ``1e3``) is reached, and the crossing is bisected to ``rtol`` (1e-10).  A
 window of instability narrower than one step can be missed, and the ends are only as sharp as
-the finite-difference Jacobian (on the crane its abscissa is noisy at ~1e-4 1/s, which puts
-the ends within ~1e-5 relative); on the nominal chain :func:`dobadrc.analysis.beta_interval`
-is exact.  A scale at which the operating point does not exist counts as unstable.  These
-are local (small-signal) intervals: a large transient can leave the region of attraction
-earlier, which only a simulated sweep shows (``dobadrc sweep``).
+the finite-difference Jacobian (on the crane its abscissa is noisy at 1e-4 to 1e-3 1/s: the
+ends are within ~1e-5 relative where the abscissa crosses fast, as for L1, and ~1e-3 where
+it crosses slowly, as for the y2 loop's own gain); on the nominal chain
+:func:`dobadrc.analysis.beta_interval` is exact.  A scale at which the operating point does
+not exist counts as unstable.  These are local (small-signal) intervals: a large transient
+can leave the region of attraction earlier, which only a simulated sweep shows
+(``dobadrc sweep``).
 """
 
 from __future__ import annotations
@@ -63,11 +65,30 @@ def _stable(scenario) -> bool:
     return bool(a < 0) and not math.isnan(a)
 
 
-def beta_scale_interval(scenario, **kw) -> dict:
-    """Beta-scale interval of ``scenario`` (every channel's controller designed with
-    ``s * beta``, the plant unchanged), linearised at the operating point."""
-    lo, hi = scale_interval(lambda s: _stable(scenario.with_channels(beta_scale=s)), **kw)
-    return {"beta_scale_min": lo, "beta_scale_max": hi}
+def beta_scale_interval(scenario, channel: str | None = None, **kw) -> dict:
+    """Beta-scale interval of ``scenario`` (every channel's controller, or only ``channel``'s,
+    designed with ``s * beta``; the plant unchanged), linearised at the operating point.
+
+    For one channel, ``1 / beta_scale_max`` and ``1 / beta_scale_min`` are that loop's lower
+    and upper gain margins with the other loops closed (``gain_margin_lower``/``_upper``).
+    """
+    if channel is None:
+        lo, hi = scale_interval(lambda s: _stable(scenario.with_channels(beta_scale=s)), **kw)
+        return {"beta_scale_min": lo, "beta_scale_max": hi}
+    c = list(scenario.channel_names).index(channel) if channel in scenario.channel_names else -1
+    if c < 0:
+        known = ", ".join(scenario.channel_names)
+        raise ValueError(f"unknown channel {channel!r}; known: {known}")
+
+    def scaled(s):
+        chans = list(scenario.channels)
+        chans[c] = chans[c].replace(beta_scale=s)
+        return scenario.replace(channels=tuple(chans))
+
+    lo, hi = scale_interval(lambda s: _stable(scaled(s)), **kw)
+    return {"channel": channel, "beta_scale_min": lo, "beta_scale_max": hi,
+            "gain_margin_lower": None if hi is None else 1.0 / hi,
+            "gain_margin_upper": None if lo is None else 1.0 / lo}  # fmt: skip
 
 
 def param_scale_interval(scenario, name: str, **kw) -> dict:
