@@ -204,3 +204,31 @@ def test_plant_intervals_bracket_a_stability_change_of_the_linearised_crane(caps
     # finite-difference noise (measured), so this end is resolved to ~1e-3 relative only
     top = y2["beta_scale_max"]
     assert only_y2(top * (1 - 5e-3)) < 0 < only_y2(top * (1 + 5e-3))
+
+
+def test_plant_loop_margins_of_the_linearised_crane():
+    # references: the linearised loop itself (its eigenvalues at k = 1), the one-channel
+    # beta-scale scan of simulation.robust (independent of the rank-one factorisation), and
+    # python-control's stability_margins on the loop gain found
+    from dobadrc.analysis.plant_loops import plant_loop_gain
+    from dobadrc.experiments.crane import CraneScenario
+    from dobadrc.simulation import build
+    from dobadrc.simulation.robust import beta_scale_interval
+    from dobadrc.simulation.stability import loop_jacobian_at_rest
+
+    sc = CraneScenario().to_scenario("dob_adrc")
+    J = loop_jacobian_at_rest(build(sc))
+    for ch in ("y1", "y2"):
+        L = plant_loop_gain(sc, ch)
+        A1 = L.closed(1.0)  # the loop gain closed at k = 1 is the linearised loop again
+        assert np.max(np.abs(A1 - J)) <= 1e-9 * np.max(np.abs(J))
+        a = lambda X: np.max(np.linalg.eigvals(X).real)  # noqa: E731
+        assert a(A1) == pytest.approx(a(J), rel=1e-5)  # measured 3.4e-6 (ill-conditioned)
+        m = loop_margins(L)
+        scan = beta_scale_interval(sc, ch)  # measured agreement 5e-4 (the scan's noise)
+        assert m.gain_margin_lower == pytest.approx(scan["gain_margin_lower"], rel=2e-3)
+        assert (m.gain_margin_upper is None) == (scan["gain_margin_upper"] is None)
+        gm, pm, wgc = _pc(L)
+        i = int(np.argmin(pm))
+        assert m.phase_margin_deg == pytest.approx(pm[i], rel=1e-6)
+        assert m.crossover_rad_s == pytest.approx(wgc[i], rel=1e-6)

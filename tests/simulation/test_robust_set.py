@@ -67,12 +67,17 @@ def test_linearised_verdicts_against_nonlinear_monte_carlo_on_the_crane():
 def test_robust_command_reports_the_set(tmp_path, capsys):
     argv = ["robust", "--crane", "--scheme", "dob_adrc", "--spread", "0.1", "--samples", "64",
             "--params", "L1,lc2,m2", "--region", "L1,lc2", "--png", str(tmp_path / "r.png"),
-            "--json"]  # fmt: skip
+            "--margins", "--json"]  # fmt: skip
     assert main(argv) == 0
     d = json.loads(capsys.readouterr().out)
     r = robust_set(CraneScenario().to_scenario("dob_adrc"), 0.1, ["L1", "lc2", "m2"], 64)
     assert d["stable_fraction"] == r.stable_fraction and d["samples"] == 64
     assert d["worst"] == pytest.approx(r.worst())
+    from dobadrc.analysis.plant_loops import plant_loop_margins
+
+    m = plant_loop_margins(CraneScenario().to_scenario("dob_adrc"), "y1")
+    assert d["channel_margins"]["y1"]["phase_margin_deg"] == m.phase_margin_deg
+    assert d["channel_intervals"]["y2"]["gain_margin_upper"] is None
     assert (tmp_path / "r.png").stat().st_size > 10_000
     assert main(["robust", "--crane", "--spread", "1.5"]) == 2
     assert "--spread must be in (0, 1)" in capsys.readouterr().err

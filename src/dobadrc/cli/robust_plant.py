@@ -75,9 +75,7 @@ def run_plant(args):
 
     if args.config and args.crane:
         raise UsageError("give --config F or --crane, not both")
-    if args.margins:
-        raise UsageError("--margins works on the nominal chain (--order, tuning); on a plant "
-                         "this version gives the beta and parameter intervals")  # fmt: skip
+
     if args.config:
         from ..simulation.config import is_generic_config, load_config
 
@@ -106,6 +104,11 @@ def run_plant(args):
         out.update(beta_scale_interval(sc))
         out["param_intervals"] = {n: param_scale_interval(sc, n) for n in args.param_interval}
         out["channel_intervals"] = {n: beta_scale_interval(sc, n) for n in sc.channel_names}
+        if args.margins:
+            from ..analysis.plant_loops import plant_loop_margins
+
+            out["channel_margins"] = {n: plant_loop_margins(sc, n).to_dict()
+                                      for n in sc.channel_names}  # fmt: skip
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     if args.json:
@@ -123,6 +126,11 @@ def run_plant(args):
         print(f"  channel {n} alone: beta scales ({fmt(r['beta_scale_min'])}, "
               f"{fmt(r['beta_scale_max'])}); gain margins lower {fmt(r['gain_margin_lower'])}, "
               f"upper {fmt(r['gain_margin_upper'])} (other loops closed)")  # fmt: skip
+    for n, m in out.get("channel_margins", {}).items():
+        print(f"  channel {n} loop (others closed): phase margin "
+              f"{fmt(m['phase_margin_deg'], ' deg')} at {fmt(m['crossover_rad_s'], ' rad/s')}, "
+              f"delay margin {fmt(m['delay_margin_s'], ' s')}, disk margin "
+              f"{m['disk_margin']:.4g}")  # fmt: skip
     for n, r in out["param_intervals"].items():
         a, b = r["scale_min"], r["scale_max"]
         print(f"  {n} = {r['nominal']:g} x ({fmt(a) if a else '<= 1e-3'}, "

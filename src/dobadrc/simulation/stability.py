@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["operating_point", "spectral_abscissa"]
+__all__ = ["loop_jacobian_at_rest", "operating_point", "spectral_abscissa"]
 
 
 def _quiet(sh):
@@ -81,27 +81,43 @@ def operating_point(setup, result=None):
     return s, np.array(holds)
 
 
+def loop_jacobian_at_rest(setup, result=None):
+    """The continuous loop's Jacobian at its operating point (disturbances off, references
+    settled), or ``None`` without an operating point."""
+    from .engines import jacobian_callable
+    from .loop_rhs import make_work
+
+    op = operating_point(setup, result)
+    if op is None:
+        return None
+    s, _ = op
+    sh = _quiet(setup.shared)
+    w = make_work(sh, setup.run.ns)
+    idx = np.arange(setup.run.off[-1])
+    return jacobian_callable(setup)(_t_settled(setup), s, idx, sh, setup.run, w)
+
+
 def spectral_abscissa(setup, result=None) -> float:
     """Largest real part of the linearised closed loop's eigenvalues (``inf`` when no
     operating point exists; ``log(rho)/Ts`` for sampled-data loops)."""
     from .engines import jacobian_callable
     from .loop_rhs import make_work
 
+    if not setup.sampled:
+        J = loop_jacobian_at_rest(setup, result)
+        if J is None:
+            return float("inf")
+        if not np.all(np.isfinite(J)):
+            return float("nan")
+        return float(np.max(np.linalg.eigvals(J).real))
     op = operating_point(setup, result)
     if op is None:
         return float("inf")
     s, holds = op
     sh = _quiet(setup.shared)
-    jac = jacobian_callable(setup)
     w = make_work(sh, setup.run.ns)
-    t = _t_settled(setup)
-    if setup.sampled:
-        return _sampled_abscissa(setup, s, holds, sh, jac, w, t)
-    idx = np.arange(setup.run.off[-1])
-    J = jac(t, s, idx, sh, setup.run, w)
-    if not np.all(np.isfinite(J)):
-        return float("nan")
-    return float(np.max(np.linalg.eigvals(J).real))
+    return _sampled_abscissa(setup, s, holds, sh, jacobian_callable(setup), w,
+                             _t_settled(setup))  # fmt: skip
 
 
 def _central(fn, x, j):
