@@ -275,8 +275,8 @@ def test_sigkill_then_rerun_leaves_no_partial_or_stale_files(tmp_path):
     assert any(p.name.startswith(".partial-") for p in out.iterdir())  # what SIGKILL leaves
     assert main(["reproduce", "--out", str(out), "--no-sweep"]) == 0
     names = sorted(p.name for p in out.iterdir())
-    assert names == [".dobadrc.lock", "fig2_bode.png", "fig4_tracking.png", "report.md",
-                     "summary.json"]  # fmt: skip
+    assert names == [".dobadrc.lock", "fig2_bode.png", "fig2_noise.png", "fig4_tracking.png",
+                     "report.md", "summary.json"]  # fmt: skip
 
 
 @pytest.mark.parametrize(

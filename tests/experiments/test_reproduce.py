@@ -21,6 +21,7 @@ def test_files_exist_and_parse(outdir):
     for name in (
         "summary.json",
         "fig2_bode.png",
+        "fig2_noise.png",
         "fig4_tracking.png",
         "fig5_robustness.png",
         "sweep.csv",

@@ -76,6 +76,11 @@ def report_text(summary) -> str:
         "",
         "![Fig. 2](fig2_bode.png)",
         "",
+        "Beside it, what sensor noise costs at the same tuning (eps = 0.2): noise to input "
+        "`C S` and to error `T` (`dobadrc robust --noise` gives the numbers):",
+        "",
+        "![noise](fig2_noise.png)",
+        "",
     ]
     sweep = summary["sweep"]
     if sweep:

@@ -5,6 +5,8 @@ are converged, runs the beta robustness sweep, and writes into ``out_dir``::
 
     summary.json        settings, nominal results, sweep rows (written last: marks completion)
     fig2_bode.png       sensitivity functions (n = 4, wn = 1, zeta = 1, eps = 0.1, 0.2, 0.5)
+    fig2_noise.png      beside it: sensor noise to input (C S) and to error (T), both schemes
+                        (n = 4, wn = 1, zeta = 1, eps = 0.2, beta = 1)
     fig4_tracking.png   outputs with references, tracking errors and voltages, both schemes
     fig5_robustness.png ISE against beta scale, both outputs, both schemes
     fig6_sampled.png    (with a sample time) ISE change against Ts for every discretisation
@@ -39,6 +41,7 @@ __all__ = ["crane_sweep", "reproduce"]
 
 OUTPUTS = (
     "fig2_bode.png",
+    "fig2_noise.png",
     "fig4_tracking.png",
     "fig5_robustness.png",
     "fig6_sampled.png",
@@ -141,6 +144,8 @@ def reproduce(
         The content of ``summary.json``.
     """
     from ...analysis import fig2
+    from ...analysis.noise import noise_figure
+    from ...design import tuning_from_bandwidth
 
     scenario = scenario or CraneScenario()
     if int(sweep_points) != sweep_points or sweep_points < 1:
@@ -162,6 +167,8 @@ def reproduce(
             bad = [f"{s}: {nominal[s].status}" for s in SCHEMES if not nominal[s].completed]
             log("nominal runs done; not completed (" + "; ".join(bad or ["tight run"]) + ")")
         _savefig(fig2(), os.path.join(tmp, "fig2_bode.png"))
+        _savefig(noise_figure(4, 1.0, tuning_from_bandwidth(4, 1.0, 1.0, 0.2)),
+                 os.path.join(tmp, "fig2_noise.png"))  # fmt: skip
         _savefig(
             plot_channels([nominal[s] for s in SCHEMES], [SCHEME_LABELS[s] for s in SCHEMES]),
             os.path.join(tmp, "fig4_tracking.png"),
