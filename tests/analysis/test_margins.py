@@ -214,10 +214,10 @@ def test_plant_loop_margins_of_the_linearised_crane():
     from dobadrc.experiments.crane import CraneScenario
     from dobadrc.simulation import build
     from dobadrc.simulation.robust import beta_scale_interval
-    from dobadrc.simulation.stability import loop_jacobian_at_rest
+    from dobadrc.simulation.stability import linearised_loop
 
     sc = CraneScenario().to_scenario("dob_adrc")
-    J = loop_jacobian_at_rest(build(sc))
+    J, _ = linearised_loop(build(sc))
     for ch in ("y1", "y2"):
         L = plant_loop_gain(sc, ch)
         A1 = L.closed(1.0)  # the loop gain closed at k = 1 is the linearised loop again
@@ -232,3 +232,24 @@ def test_plant_loop_margins_of_the_linearised_crane():
         i = int(np.argmin(pm))
         assert m.phase_margin_deg == pytest.approx(pm[i], rel=1e-6)
         assert m.crossover_rad_s == pytest.approx(wgc[i], rel=1e-6)
+
+
+def test_sampled_plant_loop_margins_match_the_one_channel_scan():
+    # the crane's sampled loops (2 ms, Tustin): L_c(z) closed at k = 1 is the loop's transition
+    # matrix (measured 7e-22 relative), and both gain margins equal the one-channel beta scan
+    # (measured 5e-11 relative: the sampled linearisation is smooth in the gain)
+    from dobadrc.analysis.plant_loops import plant_loop_gain
+    from dobadrc.experiments.crane import CraneScenario
+    from dobadrc.simulation import build
+    from dobadrc.simulation.robust import beta_scale_interval
+    from dobadrc.simulation.stability import linearised_loop
+
+    sc = CraneScenario(sample_time=2e-3).to_scenario("dob_adrc")
+    A, Ts = linearised_loop(build(sc))
+    assert Ts == 2e-3
+    L = plant_loop_gain(sc, "y2")
+    assert L.Ts == 2e-3 and np.max(np.abs(L.closed(1.0) - A)) <= 1e-12 * np.max(np.abs(A))
+    m = loop_margins(L)
+    scan = beta_scale_interval(sc, "y2")
+    assert m.gain_margin_lower == pytest.approx(scan["gain_margin_lower"], rel=1e-8)
+    assert m.gain_margin_upper == pytest.approx(scan["gain_margin_upper"], rel=1e-8)

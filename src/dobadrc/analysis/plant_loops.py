@@ -9,7 +9,9 @@ input ``u_c``, so the linearised closed loop is affine and of rank one in ``k``:
 which is ``1 + k L_c(s) = 0`` with the loop gain broken at that plant input
 ``L_c(s) = -c' (s I - A_0)^-1 b``.  ``A_0`` and ``b c'`` come from two linearisations
 (``k = 1`` and ``k = 2``) of the engine's own right-hand side; the affinity and the rank are
-checked (a relative residual above 1e-6 is refused).  Continuous loops only.
+checked (a relative residual above 1e-6 is refused).  A sampled loop is the same in ``z``:
+``A`` is the closed loop's transition matrix over one sample (ZOH plant, discrete controllers,
+delay), and ``L_c(z)`` its loop gain.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..simulation import build
-from ..simulation.stability import loop_jacobian_at_rest
+from ..simulation.stability import linearised_loop
 from .margins import LoopGain, loop_margins
 
 __all__ = ["plant_loop_gain", "plant_loop_margins"]
@@ -34,12 +36,12 @@ def plant_loop_gain(scenario, channel: str) -> LoopGain:
     names = list(scenario.channel_names)
     if channel not in names:
         raise ValueError(f"unknown channel {channel!r}; known: {', '.join(names)}")
-    if scenario.sample_time is not None:
-        raise ValueError("plant loop margins are computed for continuous loops only")
     c = names.index(channel)
-    J = [loop_jacobian_at_rest(build(_scaled(scenario, c, k))) for k in (1.0, 2.0, 0.5)]
-    if any(j is None for j in J):
+    lin = [linearised_loop(build(_scaled(scenario, c, k))) for k in (1.0, 2.0, 0.5)]
+    if any(x is None for x in lin):
         raise ValueError("the loop has no operating point (rest state) to linearise at")
+    J = [x[0] for x in lin]
+    Ts = lin[0][1]
     M = J[1] - J[0]
     scale = max(float(np.max(np.abs(M))), 1e-300)
     if np.max(np.abs(J[0] - 0.5 * M - J[2])) > 1e-6 * scale:
@@ -47,7 +49,7 @@ def plant_loop_gain(scenario, channel: str) -> LoopGain:
     U, S, Vt = np.linalg.svd(M)
     if S.size > 1 and S[1] > 1e-6 * S[0]:
         raise ValueError(f"channel {channel}: the gain enters with rank > 1")
-    return LoopGain(J[0] - M, U[:, 0] * S[0], -Vt[0], 0.0)
+    return LoopGain(J[0] - M, U[:, 0] * S[0], -Vt[0], 0.0, Ts)
 
 
 def plant_loop_margins(scenario, channel: str):

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["loop_jacobian_at_rest", "operating_point", "spectral_abscissa"]
+__all__ = ["linearised_loop", "operating_point", "spectral_abscissa"]
 
 
 def _quiet(sh):
@@ -81,43 +81,40 @@ def operating_point(setup, result=None):
     return s, np.array(holds)
 
 
-def loop_jacobian_at_rest(setup, result=None):
-    """The continuous loop's Jacobian at its operating point (disturbances off, references
-    settled), or ``None`` without an operating point."""
+def linearised_loop(setup, result=None):
+    """``(A, Ts)``: the loop linearised at its operating point (disturbances off, references
+    settled), ``Ts = None`` for a continuous loop (``A`` its Jacobian) or the sample time of a
+    sampled one (``A`` the closed loop's transition matrix); ``None`` without an operating
+    point."""
     from .engines import jacobian_callable
     from .loop_rhs import make_work
 
     op = operating_point(setup, result)
     if op is None:
         return None
-    s, _ = op
+    s, holds = op
     sh = _quiet(setup.shared)
     w = make_work(sh, setup.run.ns)
-    idx = np.arange(setup.run.off[-1])
-    return jacobian_callable(setup)(_t_settled(setup), s, idx, sh, setup.run, w)
+    jac, t = jacobian_callable(setup), _t_settled(setup)
+    if setup.sampled:
+        return _sampled_matrix(setup, s, holds, sh, jac, w, t), setup.scenario.sample_time
+    return jac(t, s, np.arange(setup.run.off[-1]), sh, setup.run, w), None
 
 
 def spectral_abscissa(setup, result=None) -> float:
     """Largest real part of the linearised closed loop's eigenvalues (``inf`` when no
     operating point exists; ``log(rho)/Ts`` for sampled-data loops)."""
-    from .engines import jacobian_callable
-    from .loop_rhs import make_work
-
-    if not setup.sampled:
-        J = loop_jacobian_at_rest(setup, result)
-        if J is None:
-            return float("inf")
-        if not np.all(np.isfinite(J)):
-            return float("nan")
-        return float(np.max(np.linalg.eigvals(J).real))
-    op = operating_point(setup, result)
-    if op is None:
+    lin = linearised_loop(setup, result)
+    if lin is None:
         return float("inf")
-    s, holds = op
-    sh = _quiet(setup.shared)
-    w = make_work(sh, setup.run.ns)
-    return _sampled_abscissa(setup, s, holds, sh, jacobian_callable(setup), w,
-                             _t_settled(setup))  # fmt: skip
+    A, Ts = lin
+    if not np.all(np.isfinite(A)):
+        return float("nan")
+    lam = np.linalg.eigvals(A)
+    if Ts is None:
+        return float(np.max(lam.real))
+    rho = float(np.max(np.abs(lam)))
+    return float(np.log(rho) / Ts) if rho > 0 else -float("inf")
 
 
 def _central(fn, x, j):
@@ -130,7 +127,7 @@ def _central(fn, x, j):
     return (fn(xp) - fn(xm)) / (2 * d)
 
 
-def _sampled_abscissa(setup, s_op, holds, sh, jac, w, t):
+def _sampled_matrix(setup, s_op, holds, sh, jac, w, t):
     from scipy.linalg import expm
 
     sc = setup.scenario
@@ -185,7 +182,4 @@ def _sampled_abscissa(setup, s_op, holds, sh, jac, w, t):
             pend += 1
         o += m
     Acl[:n, :n] += Phi
-    if not np.all(np.isfinite(Acl)):
-        return float("nan")
-    rho = float(np.max(np.abs(np.linalg.eigvals(Acl))))
-    return float(np.log(rho) / Ts) if rho > 0 else -float("inf")
+    return Acl
