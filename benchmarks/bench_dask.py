@@ -28,13 +28,13 @@ import time
 
 def crane_points(runs: int):
     from dobadrc.experiments.crane import CraneScenario
-    from dobadrc.plants.crane_plant import PHYSICAL_PARAMS
+    from dobadrc.plants.crane_plant import UNCERTAIN_PARAMS
     from dobadrc.simulation import monte_carlo_points
 
     crane = CraneScenario()
     sc = crane.to_scenario()
     nominal = dict(zip(sc.plant.param_names, sc.plant_params(), strict=True))
-    names = [p for p in PHYSICAL_PARAMS if p != "g"]
+    names = list(UNCERTAIN_PARAMS)
     pts = monte_carlo_points(["roeso_adrc", "dob_adrc"], [1.0], runs // 2, 0, 0.1, names, nominal)
     return crane, pts
 

@@ -4,22 +4,9 @@ import pytest
 
 from dobadrc.cli import main
 
-GOOD = """
-t_final = 2.0
-[plant]
-kind = "pendulum"
-[[channel]]
-output = 0
-input = 0
-order = 2
-beta = 4.0
-wn = 4.0
-zeta = 1.0
-eps = 0.25
-[channel.reference]
-kind = "constant"
-value = 0.2
-"""
+from .configs import PENDULUM
+
+GOOD = PENDULUM  # tests/configs.py
 
 
 def test_builtin_plant_config_runs(tmp_path, capsys):

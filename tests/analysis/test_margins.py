@@ -7,6 +7,7 @@ python-control from the plant ``beta / s^n`` and the controller redesigned with 
 between beta scales and loop-gain factors (eq 10: ``C(s)`` does not depend on beta)."""
 
 import math
+import warnings
 
 import control
 import numpy as np
@@ -19,22 +20,11 @@ from dobadrc.design import design_from_paper, discretize_controller
 
 
 def _pc(L):
-    with _nowarn():  # its 'poly' method warns and falls back to 'frd' for these loops
+    # python-control's 'poly' method warns and falls back to 'frd' for these loops
+    with warnings.catch_warnings(action="ignore"):
         gm, pm, _, wpc, wgc, _ = control.stability_margins(L.to_control(), returnall=True)
     gm = [g for g in np.atleast_1d(gm) if 1e-6 < g < 1e6]  # drop the 'poly' method's artefacts
     return gm, np.atleast_1d(pm), np.atleast_1d(wgc)
-
-
-class _nowarn:
-    def __enter__(self):
-        import warnings
-
-        self._w = warnings.catch_warnings()
-        self._w.__enter__()
-        warnings.simplefilter("ignore")
-
-    def __exit__(self, *a):
-        self._w.__exit__(*a)
 
 
 CASES = [(s, n) for s in ("roeso_adrc", "dob_adrc") for n in (1, 2, 3, 4, 5)]
@@ -59,7 +49,7 @@ def test_continuous_margins_agree_with_python_control(scheme, n):
     dm = min(math.radians(p) / w for p, w in zip(pm, wgc, strict=True) if p > 0)
     assert m.delay_margin_s == pytest.approx(dm, rel=1e-7)
     w = np.logspace(-4, 4, 40001)
-    with _nowarn():
+    with warnings.catch_warnings(action="ignore"):
         alpha = np.min(control.disk_margins(L.to_control(), w)[0])
     assert m.disk_margin == pytest.approx(alpha, rel=1e-5)  # python-control: on its grid
     assert m.disk_margin <= alpha * (1 + 1e-12)  # ours refines the peak: never larger

@@ -14,7 +14,7 @@ from dobadrc.cli import main
 from dobadrc.experiments.tune import pareto_front
 from dobadrc.simulation.config import load_config
 
-from ..store.conftest import PENDULUM
+from ..configs import PENDULUM
 
 
 def test_toml_written_reads_back_identically():

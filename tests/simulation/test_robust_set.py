@@ -11,11 +11,11 @@ import pytest
 
 from dobadrc.cli import main
 from dobadrc.experiments.crane import CraneScenario
-from dobadrc.plants.crane_plant import PHYSICAL_PARAMS
+from dobadrc.plants.crane_plant import UNCERTAIN_PARAMS
 from dobadrc.simulation import SweepPoint, run_sweep
 from dobadrc.simulation.robust import param_scale_interval, robust_set
 
-NAMES = [p for p in PHYSICAL_PARAMS if p != "g"]
+NAMES = list(UNCERTAIN_PARAMS)
 
 
 def test_grid_verdicts_follow_the_parameter_interval():

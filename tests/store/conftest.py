@@ -3,23 +3,7 @@ take a few milliseconds per run on the fast engine."""
 
 import pytest
 
-PENDULUM = """
-t_final = 2.0
-[plant]
-kind = "pendulum"
-[[channel]]
-name = "th"
-output = 0
-input = 0
-order = 2
-beta = 4.0
-wn = 4.0
-zeta = 1.0
-eps = 0.25
-[channel.reference]
-kind = "constant"
-value = 0.2
-"""
+from ..configs import PENDULUM
 
 
 @pytest.fixture

@@ -19,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import linalg
 
+from .._bisect import boundary
 from .margins import loop_gain
 
 __all__ = ["beta_interval", "gain_interval"]
@@ -26,14 +27,7 @@ __all__ = ["beta_interval", "gain_interval"]
 
 def _bisect(L, lo: float, hi: float, rtol: float = 1e-12) -> float:
     """The stability boundary between ``lo`` and ``hi`` (one side stable, one not)."""
-    s_lo = L.stable(lo)
-    while hi - lo > rtol * hi:
-        mid = 0.5 * (lo + hi)
-        if L.stable(mid) == s_lo:
-            lo = mid
-        else:
-            hi = mid
-    return 0.5 * (lo + hi)
+    return boundary(L.stable, lo, hi, rtol)
 
 
 def _candidates_continuous(L) -> np.ndarray:

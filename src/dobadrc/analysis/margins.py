@@ -29,7 +29,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy import optimize
 
-__all__ = ["LoopMargins", "loop_gain", "loop_margins"]
+__all__ = ["LoopGain", "LoopMargins", "chain_and_controller", "loop_gain", "loop_margins"]
 
 
 @dataclass(frozen=True)
@@ -61,7 +61,8 @@ class LoopMargins:
 class LoopGain:
     """``L`` as a SISO state space ``(A, B, C, D)``, continuous (``Ts = None``) or sampled
     (sample time ``Ts`` [s]); evaluated and closed through its matrices (accurate where the
-    polynomial coefficients are not: n poles at s = 0, or at z = 1)."""
+    polynomial coefficients are not: n poles at s = 0, or at z = 1).  The noise transfers of
+    :mod:`dobadrc.analysis.noise` are SISO systems of this type too."""
 
     A: np.ndarray
     B: np.ndarray
@@ -134,6 +135,26 @@ def _series(p, c):
     return A, B, C, Dp * Dc
 
 
+def chain_and_controller(controller, discrete=None, delay: bool = False):
+    """``(P, H, Ts)``: the nominal chain ``beta / s^n`` (ZOH-sampled when ``discrete`` is
+    given) and the controller from e to the applied input, ``u = H e`` (``u_applied = u``,
+    one sample later with ``delay``), as SISO state-space tuples ``(A, B, C, D)``."""
+    n, beta = controller.n, controller.beta
+    c_e = np.zeros(n)
+    c_e[0] = 1.0
+    if discrete is None:
+        sysc = controller.system().close_loop("u", "u_applied")  # inputs (e,), u = H e
+        iu = sysc.index("u")
+        H = (sysc.A, sysc.B[:, 0], sysc.C[iu], float(sysc.D[iu, 0]))
+        A, b = np.eye(n, k=1), np.zeros(n)
+        b[-1] = beta
+        return (A, b, c_e, 0.0), H, None
+    from ..design.discrete import chain_zoh
+
+    Phi, gam = chain_zoh(n, discrete.Ts)
+    return (Phi, beta * gam, c_e, 0.0), _closed_u_applied(discrete, delay), discrete.Ts
+
+
 def loop_gain(controller, discrete=None, delay: bool = False) -> LoopGain:
     """``L = P C`` of ``controller`` on its chain ``beta / s^n`` (see module docstring).
 
@@ -145,22 +166,8 @@ def loop_gain(controller, discrete=None, delay: bool = False) -> LoopGain:
     delay : bool
         One sample of computational delay in the sampled loop.
     """
-    n, beta = controller.n, controller.beta
-    c_e = np.zeros(n)
-    c_e[0] = 1.0
-    if discrete is None:
-        sysc = controller.system().close_loop("u", "u_applied")  # inputs (e,), u = H e
-        iu = sysc.index("u")
-        ctrl = (sysc.A, -sysc.B[:, 0], sysc.C[iu], -float(sysc.D[iu, 0]))  # C = -H
-        A, b = np.eye(n, k=1), np.zeros(n)
-        b[-1] = beta
-        return LoopGain(*_series((A, b, c_e, 0.0), ctrl))
-    from ..design.discrete import chain_zoh
-
-    Phi, gam = chain_zoh(n, discrete.Ts)
-    A, B, C, D = _closed_u_applied(discrete, delay)
-    ctrl = (A, -B, C, -D)
-    return LoopGain(*_series((Phi, beta * gam, c_e, 0.0), ctrl), discrete.Ts)
+    P, (A, B, C, D), Ts = chain_and_controller(controller, discrete, delay)
+    return LoopGain(*_series(P, (A, -B, C, -D)), Ts)  # C = -H
 
 
 def _grid(L: LoopGain, points=20000) -> np.ndarray:

@@ -27,43 +27,37 @@ import math
 import numpy as np
 from scipy import linalg
 
-from .margins import _closed_u_applied
+from .margins import LoopGain, chain_and_controller
 
 __all__ = ["NoiseTransfers", "noise_figure", "noise_transfers", "rms_input"]
 
 
 class NoiseTransfers:
-    """``u/n = -C S`` and ``e/n = -T`` of one loop as SISO state spaces ``(A, B, C, D)``
-    (``Ts = None``: continuous)."""
+    """``u/n = -C S`` (``to_input``) and ``e/n = -T`` (``to_error``) of one loop, each a SISO
+    :class:`~dobadrc.analysis.LoopGain` (``Ts = None``: continuous)."""
 
-    def __init__(self, to_input, to_error, Ts):
-        self.to_input, self.to_error, self.Ts = to_input, to_error, Ts
+    def __init__(self, to_input: LoopGain, to_error: LoopGain):
+        self.to_input, self.to_error, self.Ts = to_input, to_error, to_input.Ts
 
     def response(self, which: str, omega) -> np.ndarray:
         """Frequency response of ``"to_input"`` or ``"to_error"`` at ``omega`` [rad/s]."""
-        A, B, C, D = getattr(self, which)
-        w = np.atleast_1d(np.asarray(omega, dtype=float))
-        x = 1j * w if self.Ts is None else np.exp(1j * w * self.Ts)
-        eye = np.eye(A.shape[0])
-        M = x[:, None, None] * eye - A
-        v = np.linalg.solve(M, np.broadcast_to(B, (x.size, B.size))[..., None])[..., 0]
-        return v @ C + D
+        return getattr(self, which)(np.atleast_1d(np.asarray(omega, dtype=float)))
 
     def high_frequency_gain(self) -> float:
         """``|C S|`` at infinite frequency (continuous) or at the Nyquist frequency."""
         if self.Ts is None:
-            return abs(self.to_input[3])
+            return abs(self.to_input.D)
         return float(abs(self.response("to_input", [math.pi / self.Ts])[0]))
 
     def h2_input(self) -> float:
         """Discrete H2 norm of ``C S`` (``inf`` for a continuous loop with a direct term)."""
-        A, B, C, D = self.to_input
+        G = self.to_input
         if self.Ts is None:
-            if D != 0.0:
+            if G.D != 0.0:
                 return math.inf
-            P = linalg.solve_continuous_lyapunov(A, -np.outer(B, B))
-            return float(math.sqrt(C @ P @ C))
-        return float(math.sqrt(C @ _gramian(A, B) @ C + D * D))
+            P = linalg.solve_continuous_lyapunov(G.A, -np.outer(G.B, G.B))
+            return float(math.sqrt(G.C @ P @ G.C))
+        return float(math.sqrt(G.C @ _gramian(G.A, G.B) @ G.C + G.D * G.D))
 
 
 def _gramian(A, B, tol=1e-15, steps=64):
@@ -85,31 +79,15 @@ def _gramian(A, B, tol=1e-15, steps=64):
 def noise_transfers(controller, discrete=None, delay: bool = False) -> NoiseTransfers:
     """The noise transfers of ``controller`` on its chain (module docstring); ``discrete``
     (a ``DiscreteSystem``) and ``delay`` select the sampled loop with the ZOH chain."""
-    n, beta = controller.n, controller.beta
-    c_e = np.zeros(n)
-    c_e[0] = 1.0
-    if discrete is None:
-        sysc = controller.system().close_loop("u", "u_applied")  # u = H y
-        iu = sysc.index("u")
-        Ah, Bh, Ch, Dh = sysc.A, sysc.B[:, 0], sysc.C[iu], float(sysc.D[iu, 0])
-        Ap, bp = np.eye(n, k=1), np.zeros(n)
-        bp[-1] = beta
-        Ts = None
-    else:
-        from ..design.discrete import chain_zoh
-
-        Ap, gam = chain_zoh(n, discrete.Ts)
-        bp = beta * gam
-        Ah, Bh, Ch, Dh = _closed_u_applied(discrete, delay)
-        Ts = discrete.Ts
-    # u = H (c_e x + n), x' = Ap x + bp u: solve u = (Ch xc + Dh c_e x + Dh n)
+    (Ap, bp, c_e, _), (Ah, Bh, Ch, Dh), Ts = chain_and_controller(controller, discrete, delay)
+    # u = H (c_e x + n), x' = Ap x + bp u: u = Ch xc + Dh c_e x + Dh n
     m = Ah.shape[0]
     A = np.block([[Ap + Dh * np.outer(bp, c_e), np.outer(bp, Ch)],
                   [np.outer(Bh, c_e), Ah]])  # fmt: skip
     B = np.concatenate([bp * Dh, Bh])
     Cu = np.concatenate([Dh * c_e, Ch])
     Ce = np.concatenate([c_e, np.zeros(m)])
-    return NoiseTransfers((A, B, Cu, Dh), (A, B, Ce, 0.0), Ts)
+    return NoiseTransfers(LoopGain(A, B, Cu, Dh, Ts), LoopGain(A, B, Ce, 0.0, Ts))
 
 
 def rms_input(controller, sigma: float, discrete, delay: bool = False) -> float:

@@ -140,3 +140,31 @@ def say_if_compiling(engine: str) -> None:
 
     if notice := compile_notice(engine):
         print(f"dobadrc: {notice}", file=sys.stderr, flush=True)
+
+
+def scenario_from_file(path: str):
+    """``(Scenario, kind)`` of a config file: ``"generic"`` (a ``[plant]`` table) or
+    ``"crane"`` (a crane scenario file)."""
+    from ..simulation.config import is_generic_config, load_config
+
+    if is_generic_config(path):
+        return load_config(path), "generic"
+    from ..experiments.crane import load_scenario
+
+    return load_scenario(path).to_scenario(), "crane"
+
+
+def param_names(text: str | None, scenario, kind: str):
+    """The plant parameters named in ``text`` (``a,b``; each checked against the plant), or
+    the default: the crane's :data:`~dobadrc.plants.crane_plant.UNCERTAIN_PARAMS`, or ``None``
+    (every parameter) for another plant."""
+    if text:
+        names = tuple(n.strip() for n in text.split(",") if n.strip())
+        for n in names:
+            scenario.plant.param_index(n)  # a ValueError names the known parameters
+        return names
+    if kind == "crane":
+        from ..plants.crane_plant import UNCERTAIN_PARAMS
+
+        return UNCERTAIN_PARAMS
+    return None

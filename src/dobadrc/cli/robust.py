@@ -33,6 +33,21 @@ def add_robust(sub):
     p.add_argument("--discretization", choices=("zoh", "tustin", "euler", "direct"),
                    default="tustin", help="with --sample-time (default: tustin)")  # fmt: skip
     p.add_argument("--delay", action="store_true", help="with --sample-time: one sample delay")
+    p.add_argument(
+        "--noise",
+        action="store_true",
+        help="noise to input C S: its high-"
+        "frequency gain and (sampled) H2 norm; with --noise-sigma the RMS input",
+    )
+    p.add_argument(
+        "--noise-sigma",
+        type=float,
+        metavar="S",
+        help="sensor noise standard deviation per sample [units of e] (needs --sample-time)",
+    )
+    p.add_argument("--png", metavar="F", help="the figure: with --noise, Bode magnitudes of "
+                   "C S and T for ROESO-ADRC and DOB+ADRC at this tuning; with --region, the "
+                   "robust set")  # fmt: skip
     add_plant_flags(p)
     p.add_argument("--json", action="store_true", help="print a JSON object")
     p.set_defaults(func=_run_robust)

@@ -8,7 +8,7 @@ from __future__ import annotations
 import json
 
 from .._json import json_safe
-from .common import UsageError
+from .common import UsageError, param_names, scenario_from_file
 
 __all__ = ["add_plant_flags", "fmt", "run_plant"]
 
@@ -35,21 +35,6 @@ def add_plant_flags(p) -> None:
     p.add_argument("--param-interval", action="append", default=[], metavar="NAME",
                    help="with --config/--crane: the stable scale interval of this plant "
                    "parameter (repeatable)")  # fmt: skip
-    p.add_argument(
-        "--noise",
-        action="store_true",
-        help="noise to input C S: its high-"
-        "frequency gain and (sampled) H2 norm; with --noise-sigma the RMS input",
-    )
-    p.add_argument(
-        "--noise-sigma",
-        type=float,
-        metavar="S",
-        help="sensor noise standard deviation per sample [units of e] (needs --sample-time)",
-    )
-    p.add_argument("--png", metavar="F", help="the figure: with --noise, Bode magnitudes of "
-                   "C S and T for ROESO-ADRC and DOB+ADRC at this tuning; with --region, the "
-                   "robust set")  # fmt: skip
     g = p.add_argument_group("robust stability over an uncertainty box (with --config/--crane)")
     g.add_argument(
         "--spread",
@@ -75,20 +60,12 @@ def run_plant(args):
 
     if args.config and args.crane:
         raise UsageError("give --config F or --crane, not both")
-
     if args.config:
-        from ..simulation.config import is_generic_config, load_config
-
-        if is_generic_config(args.config):
-            sc = load_config(args.config)
-        else:
-            from ..experiments.crane import load_scenario
-
-            sc = load_scenario(args.config).to_scenario()
+        sc, kind = scenario_from_file(args.config)
     else:
         from ..experiments.crane import CraneScenario
 
-        sc = CraneScenario().to_scenario()
+        sc, kind = CraneScenario().to_scenario(), "crane"
     if args.scheme:
         try:
             sc = sc.with_scheme(args.scheme)
@@ -99,7 +76,7 @@ def run_plant(args):
     out = {"plant": sc.plant.name, "scheme": args.scheme, "channels": list(sc.channel_names),
            "method": "linearised at the operating point"}  # fmt: skip
     if args.spread is not None:
-        out.update(_robust_set(args, sc))
+        out.update(_robust_set(args, sc, kind))
     try:
         out.update(beta_scale_interval(sc))
         out["param_intervals"] = {n: param_scale_interval(sc, n) for n in args.param_interval}
@@ -138,23 +115,14 @@ def run_plant(args):
     return 0
 
 
-def _robust_set(args, sc) -> dict:
+def _robust_set(args, sc, kind) -> dict:
     from ..simulation.robust import robust_set
 
     if not 0 < args.spread < 1:
         raise UsageError(f"--spread must be in (0, 1) (got {args.spread})")
     if args.samples < 1:
         raise UsageError("--samples must be >= 1")
-    if args.params:
-        names = [n.strip() for n in args.params.split(",") if n.strip()]
-    elif sc.plant.name == "crane":
-        from ..plants.crane_plant import PHYSICAL_PARAMS
-
-        names = [p for p in PHYSICAL_PARAMS if p != "g"]
-    else:
-        names = None
-    for n in names or ():
-        sc.plant.param_index(n)
+    names = param_names(args.params, sc, kind)
     region = None
     if args.region:
         region = [r.strip() for r in args.region.split(",")]

@@ -133,12 +133,12 @@ def _run_sweep(args):
         physical = list(scenario.plant.param_names)
     else:
         from ..experiments.crane.reproduce import crane_sweep
-        from ..plants.crane_plant import PHYSICAL_PARAMS
+        from ..plants.crane_plant import UNCERTAIN_PARAMS
 
         crane_sc = scenario_from_args(args)
         scenario = crane_sc.to_scenario()
         meta = {"scenario": crane_sc.to_dict()}
-        physical = [p for p in PHYSICAL_PARAMS if p != "g"]
+        physical = list(UNCERTAIN_PARAMS)
     plant = scenario.plant
     for name in params:
         plant.param_index(name)

@@ -11,7 +11,7 @@ import sys
 
 from .._json import json_safe
 from .._outdir import locked_output
-from .common import UsageError, save_figure, write_text
+from .common import UsageError, param_names, save_figure, scenario_from_file, write_text
 
 __all__ = ["add_tune"]
 
@@ -52,16 +52,6 @@ def add_tune(sub):
     p.set_defaults(func=_run_tune)
 
 
-def _scenario(path):
-    from ..simulation.config import is_generic_config, load_config
-
-    if is_generic_config(path):
-        return load_config(path), "generic"
-    from ..experiments.crane import load_scenario
-
-    return load_scenario(path).to_scenario(), "crane"
-
-
 def _tuned_config(path, kind, sc, tunings) -> str:
     from .._toml import dumps, read_toml
 
@@ -89,16 +79,8 @@ def _run_tune(args):
     for flag in ("samples", "final_samples", "maxiter", "popsize"):
         if getattr(args, flag) < 1:
             raise UsageError(f"--{flag.replace('_', '-')} must be >= 1")
-    sc, kind = _scenario(args.config)
-    names = None
-    if args.params:
-        names = tuple(n.strip() for n in args.params.split(",") if n.strip())
-    elif kind == "crane":
-        from ..plants.crane_plant import PHYSICAL_PARAMS
-
-        names = tuple(p for p in PHYSICAL_PARAMS if p != "g")
-    for n in names or ():
-        sc.plant.param_index(n)
+    sc, kind = scenario_from_file(args.config)
+    names = param_names(args.params, sc, kind)
     settings = TuneSettings(spread=args.spread, samples=args.samples,
                             final_samples=args.final_samples, min_stable=args.min_stable,
                             params=names, maxiter=args.maxiter, popsize=args.popsize,

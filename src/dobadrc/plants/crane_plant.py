@@ -40,10 +40,12 @@ from .crane import (
 )
 from .crane_statics import flat_output_rows, holding_inputs, rest_pose
 
-__all__ = ["OUTPUT_ROW_NAMES", "PHYSICAL_PARAMS", "crane_plant"]
+__all__ = ["OUTPUT_ROW_NAMES", "PHYSICAL_PARAMS", "UNCERTAIN_PARAMS", "crane_plant"]
 
 OUTPUT_ROW_NAMES = ("y1_x", "y1_th1", "y1_th2", "y2_x", "y2_th1", "y2_th2")
 PHYSICAL_PARAMS = PARAM_NAMES
+#: what a Monte Carlo or a robust set varies by default: every physical parameter but g
+UNCERTAIN_PARAMS = tuple(p for p in PHYSICAL_PARAMS if p != "g")
 _R = len(PARAM_NAMES)  # first output-row parameter
 
 

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._bisect import boundary
 from .arrays import build
 from .stability import spectral_abscissa
 from .sweep import SweepPoint, point_scenario
@@ -49,12 +50,8 @@ def scale_interval(stable, lo=1e-3, hi=1e3, step=5e-3, rtol=1e-10) -> tuple:
             if (direction < 0 and s < bound) or (direction > 0 and s > bound):
                 ends.append(None)
                 break
-            if not stable(s):
-                good, bad = inside, s  # bisect between the stable and the unstable scale
-                while abs(bad - good) > rtol * max(good, bad):
-                    mid = 0.5 * (good + bad)
-                    good, bad = (mid, bad) if stable(mid) else (good, mid)
-                ends.append(0.5 * (good + bad))
+            if not stable(s):  # bisect between the stable and the unstable scale
+                ends.append(boundary(stable, inside, s, rtol))
                 break
             inside = s
     return ends[0], ends[1]

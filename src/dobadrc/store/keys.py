@@ -26,6 +26,7 @@ import numpy as np
 __all__ = ["canonical", "digest", "point_key", "base_digest"]
 
 _PLAIN = (types.ModuleType, type)
+_CODE = (types.FunctionType, types.BuiltinFunctionType, np.ufunc)
 #: packages whose functions are keyed by name: their code is fixed by the installed version
 #: (dobadrc's own is in every key)
 _VERSIONED = {"dobadrc", "numpy", "scipy", "numba", "control", "math", "builtins"}
@@ -69,7 +70,7 @@ def _value(obj, seen):
         return _function(obj, seen)
     if hasattr(obj, "py_func") and callable(obj):  # a numba dispatcher: its Python source
         return _function(obj.py_func, seen)
-    if isinstance(obj, (types.BuiltinFunctionType, np.ufunc)):
+    if isinstance(obj, _CODE[1:]):
         return {"builtin": getattr(obj, "__qualname__", getattr(obj, "__name__", repr(obj)))}
     return canonical(obj, seen)
 
@@ -105,10 +106,8 @@ def canonical(obj, seen=frozenset()):
     if isinstance(obj, dict):
         items = sorted((json.dumps(canonical(k, seen)), canonical(v, seen)) for k, v in obj.items())
         return {"dict": items}
-    if callable(obj) and (isinstance(obj, types.FunctionType) or hasattr(obj, "py_func")):
-        return _value(obj, seen)
-    if isinstance(obj, (types.BuiltinFunctionType, np.ufunc)):
-        return _value(obj, seen)
+    if isinstance(obj, _CODE) or (hasattr(obj, "py_func") and callable(obj)):
+        return _value(obj, seen)  # functions, builtins, numba dispatchers
     kind = f"{type(obj).__module__}.{type(obj).__qualname__}"
     if dataclasses.is_dataclass(obj):
         fields = {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj)}

@@ -21,6 +21,7 @@ writer, and let the workers compute (:class:`~dobadrc.store.DaskExecutor`).
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
@@ -152,17 +153,16 @@ class ResultStore:
             raise StoreError(f"cannot open --store {path}: {exc}") from None
 
     # -------------------------------------------------------------------------- plumbing
+    @contextlib.contextmanager
     def _tx(self):
-        con = self.con
-
-        class _T:
-            def __enter__(self):
-                con.execute("BEGIN IMMEDIATE")
-
-            def __exit__(self, kind, exc, tb):
-                con.execute("COMMIT" if kind is None else "ROLLBACK")
-
-        return _T()
+        """One transaction (the connection runs in autocommit mode otherwise)."""
+        self.con.execute("BEGIN IMMEDIATE")
+        try:
+            yield
+        except BaseException:
+            self.con.execute("ROLLBACK")
+            raise
+        self.con.execute("COMMIT")
 
     def close(self) -> None:
         """Close the connection (every commit is already on disk)."""
