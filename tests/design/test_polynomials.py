@@ -92,3 +92,20 @@ def test_poles_must_be_conjugate_and_stable():
         polynomial_from_poles([-1 + 1j])
     with pytest.raises(ValueError, match="Hurwitz"):
         polynomial_from_poles([0.5, -1.0])
+
+
+def test_eps_reading_changes_dob_adrc_only():
+    # SPEC section 1: ROESO-ADRC depends only on p_o p_c, which both readings share
+    # (q(s; wn/eps) q(s; wn) either way), so eps_on changes DOB+ADRC alone
+    import numpy as np
+
+    from dobadrc import DOBADRC, ROESOADRC
+
+    for n in (1, 2, 3, 4):
+        t_obs = tuning_from_bandwidth(n, 2.0, 0.9, 0.3, "observer")
+        t_ctl = tuning_from_bandwidth(n, 2.0, 0.9, 0.3, "controller")
+        a, b = ROESOADRC(n, 3.0, t_obs).e_to_u(), ROESOADRC(n, 3.0, t_ctl).e_to_u()
+        np.testing.assert_allclose(a.num, b.num, rtol=1e-12)
+        np.testing.assert_allclose(a.den, b.den, rtol=1e-12)
+        c, d = DOBADRC(n, 3.0, t_obs).e_xi(), DOBADRC(n, 3.0, t_ctl).e_xi()
+        assert abs(c(0.7j) - d(0.7j)) > 1e-3 * abs(c(0.7j))

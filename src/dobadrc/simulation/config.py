@@ -25,7 +25,9 @@ Contract (names kept, more may be added)::
                                    # spec: amplitude, step, step_time
     [solver]                       # rtol, atol, output_dt, max_steps
 
-Every error names the field (``channel[0].wn: ...``).
+Every error names the field (``channel[0].wn: ...``).  Every key, its type and default is
+in :mod:`dobadrc.simulation.config_schema`, which this parser checks against (and which the
+documentation's configuration reference is rendered from).
 """
 
 from __future__ import annotations
@@ -42,21 +44,12 @@ from .._toml import read_toml
 from ..disturbances import Sine, SpecWaveform, Step
 from ..plants import BUILTIN, Plant
 from ..references import Constant, RestToRest
+from .config_schema import table
 from .loop import Channel, Scenario, SolverSettings
 
 __all__ = ["load_config", "scenario_from_config"]
 
-_TOP = {"t_final", "plant", "channel", "disturbance", "solver", "name"}
-_CHANNEL = {
-    "name", "output", "input", "order", "scheme", "beta", "wn", "zeta", "eps", "eps_on", "wc", "wo",
-    "feedforward", "beta_scale", "reference", "sample_time", "discretization", "limit",
-    "rate_limit", "delay", "observer_input",
-}  # fmt: skip
-_DIST = {
-    "step": ("amplitude", "time"),
-    "sine": ("amplitude", "omega", "phase", "start"),
-    "spec": ("amplitude", "step", "step_time"),
-}
+_DIST = {"step": Step, "sine": Sine, "spec": SpecWaveform}
 
 
 def _err(field, msg):
@@ -143,7 +136,7 @@ def _plant(pl, base_dir, need_inputs=1) -> Plant:
     if not isinstance(pl.get("name", ""), str):
         raise _err("plant.name", f"must be a string (got {pl['name']!r})")
     if kind == "python":
-        _unknown(pl, {"kind", "file", "module", "rhs", "output", "x0", "params", "name"}, "plant")
+        _unknown(pl, table("plant_python").names(), "plant")
         mod = _load_module(pl, base_dir)
         fns = []
         for key in ("rhs", "output"):
@@ -173,7 +166,7 @@ def _plant(pl, base_dir, need_inputs=1) -> Plant:
         except ValueError as exc:
             raise _err("plant", str(exc)) from None
     if kind == "lti":
-        _unknown(pl, {"kind", "A", "B", "C", "D", "x0", "name"}, "plant")
+        _unknown(pl, table("plant_lti").names(), "plant")
         mats = []
         for key in ("A", "B", "C"):
             if key not in pl:
@@ -185,7 +178,7 @@ def _plant(pl, base_dir, need_inputs=1) -> Plant:
         except (ValueError, TypeError) as exc:
             raise _err("plant", str(exc)) from None
     if kind in BUILTIN:
-        _unknown(pl, {"kind", "params", "x0", "order"}, "plant")
+        _unknown(pl, table("plant_builtin").names(), "plant")
         if kind == "crane":
             from ..plants import CraneParams, crane_plant
 
@@ -195,7 +188,9 @@ def _plant(pl, base_dir, need_inputs=1) -> Plant:
                 raise _err("plant.params", str(exc)) from None
         kw = {} if x0 is None else {"x0": x0}
         if kind == "chain":
-            kw["n"] = _index(pl.get("order", 2), "plant.order")
+            kw["n"] = _index(
+                pl.get("order", table("plant_builtin").default("order")), "plant.order"
+            )
         try:
             plant = BUILTIN[kind](**kw)
         except ValueError as exc:
@@ -227,9 +222,9 @@ def _count_inputs(f, x0, p):
 
 def _reference(d, field):
     d = _table(d, field)
-    kind = _kind(d, field, "bezier")
+    kind = _kind(d, field, table("reference_bezier").default("kind"))
     if kind == "bezier":
-        _unknown(d, {"kind", "initial", "final", "t0", "tf", "r"}, field)
+        _unknown(d, table("reference_bezier").names(), field)
         kw = {k: _number(d[k], f"{field}.{k}") for k in ("initial", "final", "t0", "tf") if k in d}
         if "r" in d:
             kw["r"] = _index(d["r"], f"{field}.r")
@@ -238,15 +233,15 @@ def _reference(d, field):
         except ValueError as exc:
             raise _err(field, str(exc)) from None
     if kind == "constant":
-        _unknown(d, {"kind", "value"}, field)
-        return Constant(_number(d.get("value", 0.0), f"{field}.value"))
+        _unknown(d, table("reference_constant").names(), field)
+        return Constant(_number(d.get("value", Constant().value), f"{field}.value"))
     raise _err(f"{field}.kind", f"must be bezier or constant (got {kind!r})")
 
 
 def _channel(d, k):
     f = f"channel[{k}]"
     d = _table(d, f)
-    _unknown(d, _CHANNEL, f)
+    _unknown(d, table("channel").names(), f)
     kw = {}
     for key in ("output", "input"):
         kw[key] = _index(d.get(key, 0), f"{f}.{key}")
@@ -279,7 +274,7 @@ def _channel(d, k):
             if not isinstance(d[key], str):
                 raise _err(f"{f}.{key}", "must be a string")
             kw[key] = d[key]
-    kw.setdefault("scheme", "dob_adrc")
+    kw.setdefault("scheme", table("channel").default("scheme"))
     for key in ("beta_scale", "sample_time", "rate_limit"):
         if key in d:
             kw[key] = _number(d[key], f"{f}.{key}", positive=True)
@@ -316,24 +311,29 @@ def _disturbance(d, k):
     kind = _kind(d, f, "")
     if kind not in _DIST:
         raise _err(f"{f}.kind", f"must be one of {', '.join(_DIST)} (got {kind!r})")
-    _unknown(d, {"input", "kind", *_DIST[kind]}, f)
-    kw = {k2: _number(d[k2], f"{f}.{k2}") for k2 in _DIST[kind] if k2 in d}
+    keys = table(f"disturbance_{kind}").names()
+    _unknown(d, keys, f)
+    kw = {k2: _number(d[k2], f"{f}.{k2}") for k2 in keys - {"kind", "input"} if k2 in d}
     inp = _index(d.get("input", 0), f"{f}.input")
     try:
-        return {"step": Step, "sine": Sine, "spec": SpecWaveform}[kind](inp, **kw)
+        return _DIST[kind](inp, **kw)
     except (TypeError, ValueError) as exc:
         raise _err(f, str(exc)) from None
 
 
-def scenario_from_config(data: dict, base_dir: str = ".") -> Scenario:
-    """Build a :class:`Scenario` from a configuration dict (TOML-shaped)."""
-    _unknown(data, _TOP, "")
+def scenario_from_config(data: dict, base_dir: str = ".", plant: Plant | None = None) -> Scenario:
+    """Build a :class:`Scenario` from a configuration dict (TOML-shaped).
+
+    ``plant``: the plant already built from this ``data["plant"]`` (a session that changes
+    only the loop, such as ``dobadrc app``, builds it once); ``None`` builds it.
+    """
+    _unknown(data, table("top").names(), "")
     if "plant" not in data:
         raise _err("plant", "missing")
     wanted = [c.get("input", 0) for c in data.get("channel", []) if isinstance(c, dict)]
     wanted += [d.get("input", 0) for d in data.get("disturbance", []) if isinstance(d, dict)]
     need = max([int(v) + 1 for v in wanted if isinstance(v, int) and v >= 0] or [1])
-    plant = _plant(data["plant"], base_dir, need)
+    plant = plant if plant is not None else _plant(data["plant"], base_dir, need)
     chans = data.get("channel")
     if not isinstance(chans, list) or not chans:
         raise _err("channel", "need at least one [[channel]]")
@@ -342,12 +342,16 @@ def scenario_from_config(data: dict, base_dir: str = ".") -> Scenario:
     solver = SolverSettings()
     if "solver" in data:
         s = _table(data["solver"], "solver")
-        _unknown(s, {"rtol", "atol", "output_dt", "max_steps"}, "solver")
+        _unknown(s, table("solver").names(), "solver")
+        if "norm_size" in s:
+            s = {**s, "norm_size": int(_number(s["norm_size"], "solver.norm_size", True))}
         try:
             solver = SolverSettings(**s)
         except (TypeError, ValueError) as exc:
             raise _err("solver", str(exc)) from None
-    t_final = _number(data.get("t_final", 10.0), "t_final", positive=True)
+    t_final = _number(
+        data.get("t_final", table("top").default("t_final")), "t_final", positive=True
+    )
     try:
         return Scenario(plant, channels, dists, t_final, solver, name=str(data.get("name", "")))
     except ValueError as exc:

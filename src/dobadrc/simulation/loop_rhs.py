@@ -37,6 +37,7 @@ __all__ = [
     "loop_rhs",
     "loop_rhs_arrays",
     "loop_rhs_py",
+    "loop_signals",
     "make_view",
     "make_work",
     "reference_at",
@@ -175,6 +176,28 @@ loop_rhs_py = _make_loop_rhs(reference_value, disturbance_value, spec_waveform)
 def loop_rhs_arrays(t, s, ds, f, h, sh, run, w):
     """:func:`loop_rhs` from the named arrays (for callers in Python: scipy, signals)."""
     loop_rhs(t, s, ds, f, h, make_view(sh, run, w))
+
+
+@_jit
+def loop_signals(ts, states, holds, Ts, f, h, sh, run, w, out):
+    """:func:`loop_rhs` along a recorded trajectory, in one compiled loop: at every sample
+    ``k`` (with the sample held at ``t_k`` when ``Ts > 0``) the plant inputs, outputs,
+    errors, feedback commands and references, into ``out = (U, Y, E, V, R, RN)``."""
+    U, Y, E, V, R, RN = out
+    vw = make_view(sh, run, w)
+    ds = np.empty(states.shape[1])
+    for k in range(ts.size):
+        t = ts[k]
+        if Ts > 0.0:
+            j = min(int(np.floor(t / Ts + 1e-9)), holds.shape[0] - 1)
+            w.held[:] = holds[j, :, 0]
+        loop_rhs(t, states[k], ds, f, h, vw)
+        U[k] = w.u
+        Y[k] = w.y
+        E[k] = w.e
+        V[k] = w.v
+        for c in range(R.shape[1]):
+            R[k, c], RN[k, c] = reference_at(t, vw, c)
 
 
 def _make_jacobian(rhs, view):

@@ -122,39 +122,33 @@ class SimulationResult:
         """
         if self.states is None:
             raise ValueError("this run was not recorded (use record=True)")
-        from .loop_rhs import loop_rhs_arrays, loop_rhs_py, make_view_py, make_work
+        from .engines import sc_reference
+        from .loop_rhs import loop_rhs_py, loop_signals, make_view_py, make_work
 
         st = self.setup
         sc = st.scenario
         pl = sc.plant
         ks = pl.kernels()
-
-        f, h = ks if ks is not None else (pl.f_into, pl.h_into)
         n = self.t.size
         nch = st.nch
         w = make_work(st.shared, st.run.ns)
-        U = np.empty((n, pl.nu))
-        Y = np.empty((n, pl.ny))
-        E = np.empty((n, nch))
-        V = np.empty((n, nch))
-        R = np.empty((n, nch))
-        RN = np.empty((n, nch))
+        U, Y = np.empty((n, pl.nu)), np.empty((n, pl.ny))
+        E, V, R, RN = (np.empty((n, nch)) for _ in range(4))
         Ts = sc.sample_time
-        from .engines import sc_reference
-
-        view = make_view_py(st.shared, st.run, w)
-
-        for k in range(n):
-            t, s = self.t[k], self.states[k]
-            if st.sampled:
-                j = min(int(np.floor(t / Ts + 1e-9)), self.holds.shape[0] - 1)
-                w.held[:] = self.holds[j, :, 0]
-            if ks is None:
-                loop_rhs_py(float(t), s, np.empty(s.size), f, h, make_view_py(st.shared, st.run, w))
-            else:
-                loop_rhs_arrays(float(t), s, np.empty(s.size), f, h, st.shared, st.run, w)
-            U[k], Y[k], E[k], V[k] = w.u, w.y, w.e, w.v
-            R[k], RN[k] = np.array([sc_reference(st, t, c, view) for c in range(nch)]).T
+        if ks is not None:  # the compiled loop walks the trajectory
+            holds = self.holds if st.sampled else np.zeros((1, nch, 1))
+            loop_signals(self.t, self.states, holds, float(Ts) if st.sampled else 0.0, ks[0],
+                         ks[1], st.shared, st.run, w, (U, Y, E, V, R, RN))  # fmt: skip
+        else:  # the same source in Python, sample by sample
+            view = make_view_py(st.shared, st.run, w)
+            for k in range(n):
+                t, s = self.t[k], self.states[k]
+                if st.sampled:
+                    j = min(int(np.floor(t / Ts + 1e-9)), self.holds.shape[0] - 1)
+                    w.held[:] = self.holds[j, :, 0]
+                loop_rhs_py(float(t), s, np.empty(s.size), pl.f_into, pl.h_into, view)
+                U[k], Y[k], E[k], V[k] = w.u, w.y, w.e, w.v
+                R[k], RN[k] = np.array([sc_reference(st, t, c, view) for c in range(nch)]).T
         out = {"t": self.t}
         for i, name in enumerate(pl.states):
             out[name] = self.states[:, i]

@@ -137,17 +137,19 @@ def plot_sampled_study(study: dict, mark_ts: float | None = None):
 
 
 def study_table(study: dict) -> str:
-    """Markdown table of the study (ISE changes in %, instability onset in ms)."""
+    """Markdown table of the study (ISE changes in %, instability onset in ms), one column
+    per sample time it ran."""
+    times = sorted({row["sample_time"] for row in study["rows"]})
     lines = [
         "| method | scheme | "
-        + " | ".join(f"dISE_y1, dISE_y2 at {ts * 1e3:g} ms" for ts in STUDY_TS)
+        + " | ".join(f"dISE_y1, dISE_y2 at {ts * 1e3:g} ms" for ts in times)
         + " | unstable from |",
-        "| --- | --- | " + " | ".join("---" for _ in STUDY_TS) + " | --- |",
+        "| --- | --- | " + " | ".join("---" for _ in times) + " | --- |",
     ]
     for m in study["first_unstable"]:
         for s in study["first_unstable"][m]:
             cells = []
-            for ts in STUDY_TS:
+            for ts in times:
                 r = [
                     row
                     for row in study["rows"]

@@ -63,7 +63,7 @@ from ...references import RestToRest
 from ...simulation import Channel, Scenario, SolverSettings
 from ...simulation.loop import DEFAULT_DISCRETIZATION
 
-__all__ = ["ChannelTuning", "CraneScenario", "load_scenario", "nominal_model"]
+__all__ = ["ChannelTuning", "CraneScenario", "file_fields", "load_scenario", "nominal_model"]
 
 DISTURBANCE_MODES = ("force", "voltage", "none")
 WAVEFORMS = ("spec", "sine", "function")
@@ -87,6 +87,11 @@ def _tuning(n, wn, zeta, eps, eps_on):
     return tuning_from_bandwidth(n, wn, zeta, eps, eps_on)
 
 
+def _doc(text):
+    """Field metadata: what the scenario file's key means (rendered in the documentation)."""
+    return {"doc": text}
+
+
 @dataclass(frozen=True)
 class CraneScenario:
     """One closed-loop experiment on the crane; see the module docstring for every field.
@@ -106,31 +111,75 @@ class CraneScenario:
     observers reading the applied input (default) or the raw command.
     """
 
-    y1: ChannelTuning = ChannelTuning(4.0, 1.0, 0.2)
-    y2: ChannelTuning = ChannelTuning(12.0, 1.5, 0.3)
-    eps_on: str = "observer"
-    disturbance: str = "force"
-    beta_scale: float = 1.0
-    t0: float = 1.0
-    tf: float = 6.0
-    T: float = 12.0
-    target: tuple = (2.5, 2.5)
-    with_motors: bool = True
-    motor_inductance: bool = False
-    crane: CraneParams = field(default_factory=CraneParams)
-    nominal: CraneParams = field(default_factory=CraneParams)
-    solver: SolverSettings = SolverSettings()
-    waveform: str = "spec"
-    sine_amplitude: tuple = (1.0, 0.1)
-    sine_omega: float = 1.0
+    y1: ChannelTuning = field(
+        default=ChannelTuning(4.0, 1.0, 0.2),
+        metadata=_doc("y1 loop (n = 2, input E2): table of wn [rad/s], zeta, eps"),
+    )
+    y2: ChannelTuning = field(
+        default=ChannelTuning(12.0, 1.5, 0.3),
+        metadata=_doc("y2 loop (n = 4, input E1): table of wn [rad/s], zeta, eps"),
+    )
+    eps_on: str = field(
+        default="observer", metadata=_doc("which polynomial eps speeds up: observer | controller")
+    )
+    disturbance: str = field(
+        default="force",
+        metadata=_doc("where the disturbances enter: force (F, tau) | voltage (E2, E1) | none"),
+    )
+    beta_scale: float = field(
+        default=1.0, metadata=_doc("controllers designed with beta_scale * beta (eq 35)")
+    )
+    t0: float = field(default=1.0, metadata=_doc("start of the Bezier references [s]"))
+    tf: float = field(default=6.0, metadata=_doc("their end [s]"))
+    T: float = field(default=12.0, metadata=_doc("simulated horizon [s]"))
+    target: tuple = field(default=(2.5, 2.5), metadata=_doc("end-effector target (X, Y) [m]"))
+    with_motors: bool = field(
+        default=True, metadata=_doc("simulate the DC motors (inputs are voltages)")
+    )
+    motor_inductance: bool = field(
+        default=False, metadata=_doc("keep the motor inductance (current states)")
+    )
+    crane: CraneParams = field(
+        default_factory=CraneParams,
+        metadata=_doc("the simulated crane: any Table I parameter by name"),
+    )
+    nominal: CraneParams = field(
+        default_factory=CraneParams,
+        metadata=_doc("the model the controllers are designed from (flat outputs, gains)"),
+    )
+    solver: SolverSettings = field(
+        default=SolverSettings(),
+        metadata=_doc("integrator settings: rtol, atol, output_dt, max_steps"),
+    )
+    waveform: str = field(
+        default="spec",
+        metadata=_doc("the disturbance waveform: spec | sine | function (Python API only)"),
+    )
+    sine_amplitude: tuple = field(
+        default=(1.0, 0.1), metadata=_doc("sine waveform: amplitudes (xi1, xi2)")
+    )
+    sine_omega: float = field(default=1.0, metadata=_doc("sine waveform: frequency [rad/s]"))
     disturbance_function: object = field(default=None, compare=False)
-    table_dt: float = 1e-3
-    sample_time: float | None = None
-    discretization: str = DEFAULT_DISCRETIZATION
-    voltage_limit: tuple | None = None
-    rate_limit: tuple | None = None
-    delay: bool = False
-    observer_input: str = "applied"
+    table_dt: float = field(
+        default=1e-3, metadata=_doc("tabulation step of a function waveform [s]")
+    )
+    sample_time: float | None = field(
+        default=None,
+        metadata=_doc("sampled-data controllers at this period [s] (absent: continuous)"),
+    )
+    discretization: str = field(
+        default=DEFAULT_DISCRETIZATION, metadata=_doc("zoh | tustin | euler | direct")
+    )
+    voltage_limit: tuple | None = field(
+        default=None, metadata=_doc("|E1| <= a, |E2| <= b [V] (absent: no limits)")
+    )
+    rate_limit: tuple | None = field(
+        default=None, metadata=_doc("|dE1/dt|, |dE2/dt| limits [V/s] (absent: none)")
+    )
+    delay: bool = field(default=False, metadata=_doc("one sample of computational delay"))
+    observer_input: str = field(
+        default="applied", metadata=_doc("what the observers read: applied | command")
+    )
 
     def __post_init__(self):
         _check_choice("eps_on", self.eps_on, ("observer", "controller"))
@@ -324,14 +373,12 @@ def _check_number(name, value, positive=False):
         raise ValueError(f"scenario field {name}: must be > 0 (got {value!r})")
 
 
-_TOP = {f.name for f in fields(CraneScenario)} - {
-    "crane",
-    "nominal",
-    "solver",
-    "y1",
-    "y2",
-    "disturbance_function",
-}
+def file_fields() -> list:
+    """The fields a scenario file may set (every field with a ``doc``), in class order."""
+    return [f for f in fields(CraneScenario) if "doc" in f.metadata]
+
+
+_TOP = {f.name for f in file_fields()} - {"crane", "nominal", "solver", "y1", "y2"}
 
 
 def scenario_from_dict(data: dict, base: CraneScenario | None = None) -> CraneScenario:
