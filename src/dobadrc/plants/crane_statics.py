@@ -87,7 +87,7 @@ def linearize(params: CraneParams, q0=(0.0, 0.0, 0.0), inputs: str = "forces"):
 
 
 def flat_output_rows(params: CraneParams):
-    """Rows of ``M(0)`` defining the flat outputs of eq 24: ``y1 = r1 . q``, ``y2 = r3 . q``."""
+    """Rows of ``M(0)`` defining the flat outputs of eq 24: ``y1 = r1 @ q``, ``y2 = r3 @ q``."""
     M0 = _mass_matrix_full(params.to_array(), (0.0, 0.0, 0.0))
     return M0[0].copy(), M0[2].copy()
 

@@ -19,7 +19,7 @@ def trapezoid(y, t):
 
 
 def tracking_metrics(t, e, voltage) -> dict:
-    """IAE, ITAE, peak |e|, peak |E| and RMS E of one channel from samples.
+    """IAE, ITAE, peak ``|e|``, peak ``|E|`` and RMS ``E`` of one channel from samples.
 
     Parameters
     ----------

@@ -128,6 +128,8 @@ class ResultStore:
     resume : bool
         Require the store to hold this very sweep already.
 
+    Notes
+    -----
     The sweep protocol (called by ``run_sweep``): :meth:`begin` (which runs are stored),
     :meth:`key_of`, :meth:`add` (one transaction per chunk), :meth:`row_of`, :meth:`finish`.
     """

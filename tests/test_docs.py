@@ -1,0 +1,187 @@
+"""The documentation site (issue 17): complete, warning-free, its examples run and agree with
+the README.
+
+* every name in a public module's ``__all__`` is in the API reference (``docs/api.rst``),
+  and every parameter a numpydoc ``Parameters`` section documents exists in the signature;
+* ``sphinx-build -W`` (warnings are errors) builds a copy of ``docs/`` with every gallery
+  example executed: each produced at least one figure, and the numbers they print are the
+  README's (read from the README's tables here, not typed in);
+* the configuration reference lists every key of the schema the parser checks against.
+"""
+
+import importlib
+import inspect
+import os
+import pathlib
+import pkgutil
+import re
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+import dobadrc
+
+ROOT = pathlib.Path(__file__).parents[1]
+DOCS = ROOT / "docs"
+EXAMPLES = sorted((ROOT / "examples").glob("plot_*.py"))
+
+
+def _public_modules():
+    names = [m.name for m in pkgutil.walk_packages(dobadrc.__path__, "dobadrc.")]
+    return ["dobadrc"] + [
+        n for n in names if ".cli" not in n and "._" not in n and not n.endswith("__main__")
+    ]
+
+
+def _documented():
+    """Objects listed in the API reference's autosummary tables (resolved by name)."""
+    text = (DOCS / "api.rst").read_text()
+    found, module = {}, None
+    for line in text.splitlines():
+        if m := re.match(r"\.\. currentmodule:: (\S+)", line):
+            module = importlib.import_module(m.group(1))
+        elif module is not None and (m := re.match(r"   ([A-Za-z_]\w*)$", line)):
+            found[f"{module.__name__}.{m.group(1)}"] = getattr(module, m.group(1))
+    return found
+
+
+def _same(a, b):
+    return a is b
+
+
+def test_api_reference_lists_every_public_name():
+    documented = list(_documented().values())
+    missing = []
+    for modname in _public_modules():
+        mod = importlib.import_module(modname)
+        for name in getattr(mod, "__all__", []):
+            obj = getattr(mod, name)
+            if not any(_same(obj, d) for d in documented):
+                missing.append(f"{modname}.{name}")
+    assert not missing, "not in docs/api.rst: " + ", ".join(missing)
+
+
+def _documented_params(obj):
+    from numpydoc.docscrape import ClassDoc, FunctionDoc
+
+    doc = ClassDoc(obj, config={"show_class_members": False}) if inspect.isclass(obj) else (
+        FunctionDoc(obj))  # fmt: skip
+    names = []
+    for p in doc["Parameters"]:
+        for n in p.name.split(","):
+            n = n.strip().lstrip("*")
+            if n:
+                names.append(n)
+    return names
+
+
+def _signature(obj):
+    try:
+        return inspect.signature(obj)  # a class: its __init__ (or dataclass fields)
+    except (TypeError, ValueError):
+        return None
+
+
+def test_every_documented_parameter_exists():
+    wrong = []
+    for full, obj in _documented().items():
+        if not (inspect.isclass(obj) or inspect.isfunction(obj)):
+            continue
+        targets = [(full, obj)]
+        if inspect.isclass(obj):  # and its public methods
+            targets += [(f"{full}.{k}", v) for k, v in vars(obj).items()
+                        if inspect.isfunction(v) and not k.startswith("_")]  # fmt: skip
+        for name, o in targets:
+            sig = _signature(o)
+            if sig is None or any(p.kind == p.VAR_KEYWORD for p in sig.parameters.values()):
+                continue  # **kwargs accepts what the docstring names
+            sig = set(sig.parameters)
+            for p in _documented_params(o):
+                if p not in sig:
+                    wrong.append(f"{name}: documents {p!r}, signature has {sorted(sig)}")
+    assert not wrong, "\n".join(wrong)
+
+
+@pytest.fixture(scope="module")
+def site(tmp_path_factory):
+    """A copy of docs/ built with the README's command (warnings are errors)."""
+    pytest.importorskip("sphinx_gallery")
+    src = tmp_path_factory.mktemp("docs") / "docs"
+    shutil.copytree(DOCS, src, ignore=shutil.ignore_patterns(
+        "_build", "generated", "auto_examples", "sg_execution_times.rst"))  # fmt: skip
+    env = {**os.environ, "DOBADRC_EXAMPLES": str(ROOT / "examples"), "MPLBACKEND": "Agg"}
+    r = subprocess.run(
+        [sys.executable, "-m", "sphinx", "-W", "-b", "html", str(src), str(src / "_build/html")],
+        capture_output=True, text=True, env=env, timeout=1200,
+    )  # fmt: skip
+    assert r.returncode == 0, r.stderr[-4000:] + r.stdout[-2000:]
+    return src
+
+
+def test_site_builds_and_every_example_draws_a_figure(site):
+    assert len(EXAMPLES) >= 8
+    html = site / "_build/html"
+    for path in EXAMPLES:
+        assert (html / "auto_examples" / f"{path.stem}.html").exists(), path.stem
+        figures = list((site / "auto_examples/images").glob(f"sphx_glr_{path.stem}_*.png"))
+        assert figures, f"{path.stem} drew no figure"
+        assert min(f.stat().st_size for f in figures) > 5000
+    for page in ("index", "api", "guide/config_reference", "guide/commands"):
+        assert (html / f"{page}.html").exists()
+
+
+def _example_output(site, stem):
+    """What the example printed, as sphinx-gallery captured it into its page."""
+    return (site / "auto_examples" / f"{stem}.rst").read_text()
+
+
+def _readme_rows(prefix):
+    return [line for line in (ROOT / "README.md").read_text().splitlines()
+            if line.startswith(prefix)]  # fmt: skip
+
+
+def test_crane_example_prints_the_readme_ise_table(site):
+    out = _example_output(site, "plot_02_crane_reproduction")
+    for scheme in ("ROESO-ADRC", "DOB+ADRC"):
+        (row,) = _readme_rows(f"| {scheme} | force (default) |")
+        ise_y1, ise_y2 = (c.strip() for c in row.split("|")[3:5])
+        line = next(ln for ln in out.splitlines() if ln.strip().startswith(scheme))
+        assert ise_y1 in line.split() and ise_y2 in line.split(), (row, line)
+
+
+def test_sampled_example_prints_the_readme_table(site):
+    out = _example_output(site, "plot_04_sampled_methods")
+    n = 0
+    for method in ("zoh", "tustin", "euler", "direct"):
+        for scheme, label in (("roeso_adrc", "ROESO-ADRC"), ("dob_adrc", "DOB+ADRC")):
+            (readme,) = _readme_rows(f"| {method} | {label} |")
+            cells = [c.strip() for c in readme.split("|")[1:-1]]
+            mine = next(ln for ln in out.splitlines() if ln.strip().startswith(
+                f"| {method} | {scheme} |"))  # fmt: skip
+            got = [c.strip() for c in mine.split("|")[1:-1]]
+            # README: 0.5, 1, 2, 5 ms and the onset; the example runs 1, 2, 5 ms
+            assert got[2:] == cells[3:], (readme, mine)
+            n += 1
+    assert n == 8
+
+
+def test_beta_sweep_example_finds_the_readme_minima(site):
+    out = _example_output(site, "plot_03_beta_sweep")
+    assert "roeso_adrc  stable 21/21, ISE_y1 smallest at s = 1.05" in out
+    assert "dob_adrc    stable 21/21, ISE_y1 smallest at s = 0.95" in out
+    readme = (ROOT / "README.md").read_text()
+    assert "s = 1.05 ROESO-ADRC, 0.95" in readme  # the claim the example reproduces
+
+
+def test_config_reference_lists_every_schema_key(site):
+    from dobadrc.simulation.config_schema import config_tables
+
+    html = (site / "_build/html/guide/config_reference.html").read_text()
+    for t in config_tables():
+        for k in t.keys:
+            assert f'<span class="pre">{k.name}</span>' in html, (t.path, k.name)
+    assert "scenario field" not in html  # the crane table is rendered, not an error
+    for name in ("voltage_limit", "observer_input", "table_dt", "motor_inductance"):
+        assert f'<span class="pre">{name}</span>' in html
