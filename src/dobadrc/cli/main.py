@@ -10,6 +10,7 @@ from __future__ import annotations
 import sys
 
 from .analysis import add_bode, add_discrete
+from .app import add_app
 from .common import Parser, UsageError
 from .compare import add_compare
 from .crane import add_crane
@@ -37,6 +38,7 @@ _COMMANDS = [
     add_results,
     add_robust,
     add_tune,
+    add_app,
 ]
 
 

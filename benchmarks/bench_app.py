@@ -1,0 +1,101 @@
+"""How fast the tuning page answers a slider move (issue 16): measured, never asserted.
+
+1. In process: one evaluation of the crane's configuration as the page does it after a move
+   (parse, simulate with the fast engine, record the signals, Bode data), and the margins of
+   a changed channel (computed after the plots, cached per channel).
+2. In the browser: ``dobadrc app`` started as a user starts it, driven by headless Chromium
+   (Playwright); a new y1 ``wn`` is typed into its box and the time until the page shows the
+   new ISE with its plots is taken (debounce, computation, transfer and drawing included).
+
+Run: ``python benchmarks/bench_app.py [--moves N]`` (needs the app extra, Playwright and
+Debian's chromium).
+"""
+
+import argparse
+import copy
+import os
+import signal
+import socket
+import statistics
+import subprocess
+import sys
+import time
+
+
+def in_process(moves):
+    from dobadrc.app.model import AppModel
+    from dobadrc.experiments.crane.as_config import crane_config
+
+    model = AppModel(crane_config())
+    model.evaluate(model.config)
+    t_eval, t_marg = [], []
+    for k in range(moves):
+        cfg = copy.deepcopy(model.config)
+        cfg["channel"][0]["wn"] = 4.0 + 0.01 * (k + 1)
+        t0 = time.perf_counter()
+        ev = model.evaluate(cfg)
+        t1 = time.perf_counter()
+        model.margins(ev)
+        t2 = time.perf_counter()
+        t_eval.append(t1 - t0)
+        t_marg.append(t2 - t1)
+    print(f"in process, crane, {moves} moves of y1 wn: evaluation (run + signals + Bode) median "
+          f"{1e3 * statistics.median(t_eval):.0f} ms, max {1e3 * max(t_eval):.0f} ms; margins of "
+          f"the moved channel median {1e3 * statistics.median(t_marg):.0f} ms")  # fmt: skip
+
+
+def in_browser(moves):
+    from playwright.sync_api import sync_playwright
+
+    from dobadrc.app.page import DEBOUNCE_S
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    env = {**os.environ, "DOBADRC_APP_TRACE": "1"}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "dobadrc", "app", "--port", str(port), "--no-browser"],
+        stdout=subprocess.PIPE,
+        text=True,
+        env=env,
+    )
+    while "serving" not in proc.stdout.readline():
+        pass
+    flags = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
+             "--disable-component-update", "--disable-sync", "--no-first-run"]  # fmt: skip
+    times = []
+    try:
+        with sync_playwright() as p:
+            b = p.chromium.launch(executable_path="/usr/bin/chromium", args=flags)
+            page = b.new_page(viewport={"width": 1500, "height": 1000})
+            page.goto(f"http://127.0.0.1:{port}/")
+            page.wait_for_selector("#ise-y1", timeout=60_000)
+            box = page.locator(".y1-wn input")
+            for k in range(moves):
+                before = page.locator("#ise-y1").inner_text()
+                box.fill(f"{4.0 + 0.05 * (k + 1):.2f}")
+                t0 = time.perf_counter()
+                box.press("Enter")
+                while page.locator("#ise-y1").inner_text() == before:
+                    time.sleep(0.005)
+                times.append(time.perf_counter() - t0)
+                time.sleep(0.6)  # let the margins arrive before the next move
+            b.close()
+    finally:
+        proc.send_signal(signal.SIGINT)
+        out, _ = proc.communicate(timeout=30)
+        print("server side (DOBADRC_APP_TRACE):", *out.splitlines()[-4:], sep="\n  ")
+    print(
+        f"in the browser, crane, {moves} moves: slider change -> new ISE and plots shown, "
+        f"median {1e3 * statistics.median(times):.0f} ms, max {1e3 * max(times):.0f} ms "
+        f"(debounce {1e3 * DEBOUNCE_S:.0f} ms included)"
+    )
+
+
+if __name__ == "__main__":
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--moves", type=int, default=10)
+    a = ap.parse_args()
+    os.environ.setdefault("MPLBACKEND", "Agg")
+    in_process(a.moves)
+    in_browser(a.moves)

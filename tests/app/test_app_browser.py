@@ -1,0 +1,176 @@
+"""The tuning page end to end (issue 16): ``dobadrc app`` started as a user starts it,
+driven by a real headless Chromium (Debian's ``chromium`` through Playwright).
+
+Checked: the page draws every Bode and response plot with data and shows the ISE; typing a
+new wn for the y1 channel changes the ISE shown to the value ``dobadrc run`` gives for the
+config the page exports (1e-6 relative; the page and ``run`` use the same parser and engine,
+so in practice they agree to the printed digits); the exported config parses to the tuning on
+the page; the response CSV downloads; the server listens on 127.0.0.1 only; Ctrl-C stops it
+with status 0.  A screenshot lands in the test's output folder.
+"""
+
+import json
+import math
+import os
+import pathlib
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
+import tomllib
+
+import pytest
+
+pytest.importorskip("panel")
+sync_api = pytest.importorskip("playwright.sync_api")
+CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+if not os.path.exists(CHROMIUM):
+    pytest.skip("Debian's chromium is not installed", allow_module_level=True)
+
+#: Chromium on a machine with no outside network (no first-run, sync or update traffic)
+FLAGS = [
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+
+
+def _free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def app():
+    port = _free_port()
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    env.pop("DISPLAY", None)
+    proc = subprocess.Popen([sys.executable, "-m", "dobadrc", "app", "--port", str(port),
+                             "--no-browser"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True, env=env)  # fmt: skip
+    lines, t0 = [], time.time()
+    while time.time() - t0 < 180:
+        line = proc.stdout.readline()
+        lines.append(line)
+        if "serving" in line or proc.poll() is not None:
+            break
+    assert f"http://127.0.0.1:{port}/" in lines[-1], "".join(lines)
+    yield proc, port
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGINT)
+        out, _ = proc.communicate(timeout=30)
+        assert proc.returncode == 0, out
+        assert "stopped" in out
+
+
+def _listening(port):
+    """Local addresses of the sockets listening on ``port`` (from /proc/net/tcp, tcp6)."""
+    found = []
+    for name in ("tcp", "tcp6"):
+        path = pathlib.Path("/proc/net") / name
+        if not path.exists():
+            continue
+        for row in path.read_text().splitlines()[1:]:
+            local, state = row.split()[1], row.split()[3]
+            addr, p = local.split(":")
+            if int(p, 16) == port and state == "0A":  # 0A: LISTEN
+                found.append(addr)
+    return found
+
+
+def test_listens_on_127_0_0_1_only(app):
+    _, port = app
+    addrs = _listening(port)
+    assert addrs == ["0100007F"], addrs  # 127.0.0.1, little-endian hex, and nothing else
+    with socket.create_connection(("127.0.0.1", port), timeout=5):
+        pass
+    others = {"127.0.0.2"} | {
+        a[4][0] for a in socket.getaddrinfo(socket.gethostname(), None, socket.AF_INET)
+    } - {"127.0.0.1"}  # fmt: skip
+    for host in sorted(others):
+        with pytest.raises(OSError):
+            socket.create_connection((host, port), timeout=3).close()
+
+
+def _ise(page, name):
+    return float(page.locator(f"#ise-{name}").inner_text())
+
+
+def _wait(cond, timeout=60.0):
+    t0 = time.time()
+    while time.time() - t0 < timeout:
+        if cond():
+            return True
+        time.sleep(0.1)
+    return False
+
+
+#: per channel, the Bokeh models whose data must be drawn (finite, non-empty)
+PLOTS = [f"{k}-{c}" for c in ("y1", "y2") for k in ("bode", "y", "e", "u", "z")]
+JS_DATA = """names => names.map(n => {
+  const doc = window.Bokeh.documents[0];
+  const fig = doc.get_model_by_name(n);
+  if (!fig) return [n, -1];
+  const r = fig.renderers[0];
+  const data = r.data_source.data;
+  const col = Object.keys(data).filter(k => k !== 't' && k !== 'w')[0];
+  const v = Array.from(data[col] || []);
+  return [n, v.filter(x => Number.isFinite(x)).length];
+})"""
+
+
+def test_page_end_to_end(app, tmp_path):
+    from dobadrc.cli import main
+
+    _, port = app
+    with sync_api.sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
+        page = browser.new_page(viewport={"width": 1500, "height": 1000}, accept_downloads=True)
+        page.goto(f"http://127.0.0.1:{port}/")
+        page.wait_for_selector("#ise-y1", timeout=60_000)
+        assert _wait(lambda: page.get_by_text("margins: computing").count() == 0)
+        assert page.get_by_text("deg").count() >= 2  # the phase margins are shown
+        counts = dict(page.evaluate(JS_DATA, PLOTS))
+        assert all(counts[n] > 100 for n in PLOTS), counts  # every plot has its data
+        assert page.locator("canvas").count() >= len(PLOTS)
+        ise0 = _ise(page, "y1")
+        assert ise0 == pytest.approx(0.0031831, rel=1e-4)  # README: DOB+ADRC, force injection
+
+        box = page.locator(".y1-wn input")
+        box.fill("5")
+        box.press("Enter")
+        assert _wait(lambda: _ise(page, "y1") != ise0), "the ISE did not change"
+        assert _wait(lambda: page.get_by_text("margins: computing").count() == 0)
+        shown = _ise(page, "y1"), _ise(page, "y2")
+        page.screenshot(path=str(tmp_path / "app.png"), full_page=True)
+        assert (tmp_path / "app.png").stat().st_size > 20_000
+
+        with page.expect_download() as dl:
+            page.locator(".export-toml button").click()
+        cfg_path = tmp_path / "tuned.toml"
+        dl.value.save_as(cfg_path)
+        with page.expect_download() as dl:
+            page.locator(".export-csv button").click()
+        dl.value.save_as(tmp_path / "response.csv")
+        browser.close()
+
+    cfg = tomllib.loads(cfg_path.read_text())
+    y1, y2 = cfg["channel"]
+    assert (y1["name"], y1["wn"], y1["zeta"], y1["eps"]) == ("y1", 5.0, 1.0, 0.2)
+    assert (y2["name"], y2["wn"], y2["zeta"], y2["eps"]) == ("y2", 12.0, 1.5, 0.3)
+    header = (tmp_path / "response.csv").read_text().splitlines()[0].split(",")
+    assert {"t", "y1.y", "y1.r", "y1.e", "y2.command"} <= set(header)
+
+    assert main(["run", str(cfg_path), "--out", str(tmp_path / "run")]) == 0
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    ise = {name: c["ISE"] for name, c in summary["channels"].items()}
+    for name, value in zip(("y1", "y2"), shown, strict=True):
+        assert math.isclose(value, ise[name], rel_tol=1e-6), (name, value, ise[name])
+    assert shown[0] != pytest.approx(ise0, rel=1e-3)
