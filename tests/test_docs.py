@@ -23,6 +23,9 @@ import pytest
 
 import dobadrc
 
+#: one worker builds the site once for every test of this file (pytest -n 2 --dist loadgroup)
+pytestmark = pytest.mark.xdist_group("docs")
+
 ROOT = pathlib.Path(__file__).parents[1]
 DOCS = ROOT / "docs"
 EXAMPLES = sorted((ROOT / "examples").glob("plot_*.py"))

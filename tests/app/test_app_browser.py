@@ -29,6 +29,9 @@ CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 if not os.path.exists(CHROMIUM):
     pytest.skip("Debian's chromium is not installed", allow_module_level=True)
 
+#: one worker starts the server once for both tests (pytest -n 2 --dist loadgroup)
+pytestmark = pytest.mark.xdist_group("app")
+
 #: Chromium on a machine with no outside network (no first-run, sync or update traffic)
 FLAGS = [
     "--no-sandbox",
