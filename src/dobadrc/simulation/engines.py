@@ -125,6 +125,16 @@ def run_batch(setups, record=False, rtol=None, atol=None):
     return out
 
 
+def compiled_entry(dispatcher, *args):
+    """The compiled specialisation of the numba ``dispatcher`` for ``args``, called directly:
+    a call through the dispatcher from Python types every argument first (66 us per call of
+    the loop RHS, 43 us of it typing the plant's function pointers and the run's named
+    tuples); the entry point skips that and runs the same machine code."""
+    dispatcher(*args)  # compiled (or loaded from the cache) for these types
+    sig = tuple(dispatcher.typeof_pyval(a) for a in args)
+    return dispatcher.overloads[sig].entry_point
+
+
 def _rhs_callable(setup):
     """``(rhs(t, s) -> ds, counter)`` for scipy: compiled loop RHS, or its Python source."""
     sc = setup.scenario
@@ -133,10 +143,13 @@ def _rhs_callable(setup):
     counter = [0]
     if ks is not None:
         f, h = ks
+        sh, run = setup.shared, setup.run
+        probe = (0.0, np.zeros(run.ns), np.empty(run.ns), f, h, sh, run, make_work(sh, run.ns))
+        call = compiled_entry(loop_rhs_arrays, *probe)  # the probe writes its own scratch
 
         def rhs(t, s):
             ds = np.empty(s.size)
-            loop_rhs_arrays(t, s, ds, f, h, setup.shared, setup.run, w)
+            call(float(t), np.ascontiguousarray(s, dtype=float), ds, f, h, sh, run, w)
             counter[0] += 1
             return ds
 
