@@ -50,10 +50,6 @@ def _documented():
     return found
 
 
-def _same(a, b):
-    return a is b
-
-
 def test_api_reference_lists_every_public_name():
     documented = list(_documented().values())
     missing = []
@@ -61,7 +57,7 @@ def test_api_reference_lists_every_public_name():
         mod = importlib.import_module(modname)
         for name in getattr(mod, "__all__", []):
             obj = getattr(mod, name)
-            if not any(_same(obj, d) for d in documented):
+            if not any(obj is d for d in documented):
                 missing.append(f"{modname}.{name}")
     assert not missing, "not in docs/api.rst: " + ", ".join(missing)
 

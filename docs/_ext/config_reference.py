@@ -87,16 +87,11 @@ class ConfigReference(_Generated):
 
 class CraneScenarioReference(_Generated):
     def lines(self):
-        from dobadrc.experiments.crane.scenario import CraneScenario, file_fields
+        from dobadrc.experiments.crane.scenario import file_fields
 
         rows = []
         for f in file_fields():
-            default = CraneScenario.__dataclass_fields__[f.name]
-            value = (
-                default.default
-                if default.default is not dataclasses.MISSING
-                else default.default_factory()
-            )
+            value = f.default if f.default is not dataclasses.MISSING else f.default_factory()
             shown = "*Table I*" if f.name in ("crane", "nominal") else _toml(value)
             rows.append((f"``{f.name}``", shown, f.metadata["doc"]))
         return _table(rows, ("key", "default", "meaning"), "16 30 54")

@@ -63,14 +63,8 @@ class Evaluation:
     result: object = None
 
     def csv(self) -> str:
-        """The recorded response as CSV (header: ``t`` and every signal name)."""
-        if not self.signals:
-            return ""
-        names = list(self.signals)
-        cols = np.column_stack([np.asarray(self.signals[n], float) for n in names])
-        lines = [",".join(names)]
-        lines += [",".join(repr(float(v)) for v in row) for row in cols]
-        return "\n".join(lines) + "\n"
+        """The recorded response as CSV (``SimulationResult.to_csv``; empty when refused)."""
+        return self.result.to_csv() if self.result is not None else ""
 
 
 def _db(values) -> np.ndarray:
@@ -159,7 +153,7 @@ class AppModel:
     def margins(self, ev: Evaluation) -> None:
         """Fill in the margins and beta interval of every channel of ``ev`` (cached per
         channel configuration: moving one channel's slider recomputes only that channel)."""
-        sc = self.scenario(ev.config)
+        sc = ev.result.scenario
         for k, (name, ch) in enumerate(zip(sc.channel_names, sc.channels, strict=True)):
             key = json.dumps(ev.config["channel"][k], sort_keys=True, default=str)
             if key not in self._margins:

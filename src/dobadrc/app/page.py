@@ -20,6 +20,7 @@ import time
 
 import numpy as np
 
+from ..design import SCHEMES
 from .model import OMEGA, AppModel, Evaluation
 
 __all__ = ["DEBOUNCE_S", "SETTLE_S", "TuningPage"]
@@ -30,7 +31,6 @@ DEBOUNCE_S = 0.05
 SETTLE_S = 0.25
 #: print the server side of every update's latency (``DOBADRC_APP_TRACE=1``)
 TRACE = bool(os.environ.get("DOBADRC_APP_TRACE"))
-SCHEMES = ("roeso_adrc", "dob_adrc", "leso_adrc", "pid")
 COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b")
 
 
@@ -61,6 +61,8 @@ class TuningPage:
         self._wake = threading.Event()
         self._lock = threading.Lock()
         self._doc = pn.state.curdoc
+        self._alive = True
+        self._doc.on_session_destroyed(lambda _ctx: self.close())
         self._build()
         threading.Thread(target=self._worker, daemon=True, name="dobadrc-app").start()
         self.request()
@@ -196,11 +198,16 @@ class TuningPage:
             self._t_request = time.perf_counter()
         self._wake.set()
 
+    def close(self):
+        """End this session's worker (the browser tab is gone)."""
+        self._alive = False
+        self._wake.set()
+
     def _stale(self, gen):
         return gen != self._gen
 
     def _worker(self):
-        while True:
+        while self._alive:
             self._wake.wait()
             time.sleep(DEBOUNCE_S)
             with self._lock:
@@ -214,19 +221,20 @@ class TuningPage:
             if self._stale(gen):
                 continue  # a newer change arrived: this result is not shown
             t_shown = time.perf_counter()
-            self._doc.add_next_tick_callback(functools.partial(self._show, ev, gen, t_shown))
+            self._doc.add_next_tick_callback(functools.partial(self._show, ev, gen, t_shown, True))
             time.sleep(SETTLE_S)  # the browser draws first; a drag never waits for margins
             if ev.ok and not self._stale(gen):
                 self.model.margins(ev)
                 if not self._stale(gen):
-                    self._doc.add_next_tick_callback(functools.partial(self._show, ev, gen, None))
+                    show = functools.partial(self._show, ev, gen, None, False)
+                    self._doc.add_next_tick_callback(show)  # the numbers only
 
-    def _show(self, ev: Evaluation, gen: int, t_done):
+    def _show(self, ev: Evaluation, gen: int, t_done, plots: bool):
         if self._stale(gen):
             return
         self.last = ev
         t0 = time.perf_counter()
-        if ev.ok:
+        if ev.ok and plots:
             self.plots.update(ev)
         self.numbers.object = _numbers_html(ev, gen)
         if TRACE and t_done is not None:

@@ -7,8 +7,6 @@ import os
 import sys
 import warnings
 
-import numpy as np
-
 from .._json import json_safe
 from .._outdir import locked_output
 from .common import UsageError, save_figure, say_if_compiling, write_text
@@ -69,11 +67,7 @@ def _write_run(args, sc):
         summary["processor_in_the_loop"] = pil
     summary["t_final"] = sc.t_final
     summary["plant"] = sc.plant.name
-    sig = res.signals()
-    cols = list(sig)
-    table = np.column_stack([sig[c] for c in cols])
-    lines = [",".join(cols)] + [",".join(repr(float(v)) for v in row) for row in table]
-    write_text(os.path.join(args.out, "signals.csv"), "\n".join(lines) + "\n")
+    write_text(os.path.join(args.out, "signals.csv"), res.to_csv())
     save_figure(res.plot(), os.path.join(args.out, "run.png"))
     write_text(os.path.join(args.out, "summary.json"), json.dumps(json_safe(summary), indent=2))
     ch = ", ".join(f"ISE_{k} = {v['ISE']:.6g}" for k, v in summary["channels"].items())

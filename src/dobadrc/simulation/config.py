@@ -343,8 +343,6 @@ def scenario_from_config(data: dict, base_dir: str = ".", plant: Plant | None = 
     if "solver" in data:
         s = _table(data["solver"], "solver")
         _unknown(s, table("solver").names(), "solver")
-        if "norm_size" in s:
-            s = {**s, "norm_size": int(_number(s["norm_size"], "solver.norm_size", True))}
         try:
             solver = SolverSettings(**s)
         except (TypeError, ValueError) as exc:

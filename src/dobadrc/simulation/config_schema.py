@@ -94,15 +94,29 @@ _SOLVER = (
 )
 
 
-def _args(cls, docs: dict, skip=("input",)) -> tuple:
-    return tuple(
+_KIND = "selects this table's variant"
+
+
+def _disturbance(kind: str, cls, doc: str, docs: dict) -> ConfigTable:
+    """The table of a disturbance ``kind``: ``kind``, ``input`` and the numeric arguments of
+    ``cls`` (defaults read from its signature)."""
+    args = (
         ConfigKey(name, "number", docs[name], _arg(cls, name))
         for name in inspect.signature(cls).parameters
-        if name not in skip
+        if name != "input"
+    )
+    return ConfigTable(
+        f"disturbance_{kind}",
+        f'[[disturbance]] kind = "{kind}"',
+        doc,
+        (
+            ConfigKey("kind", "string", _KIND, REQUIRED),
+            ConfigKey("input", "index >= 0", "plant input it is added to", 0),
+            *args,
+        ),
     )
 
 
-_KIND = "selects this table's variant"
 _NAME = ConfigKey("name", "string", "label of the plant in results", None)
 
 
@@ -130,7 +144,7 @@ def config_tables() -> tuple:
                 ConfigKey("disturbance", "array of tables", "added to plant inputs", None),
                 ConfigKey("solver", "table", "integrator settings", None),
             ),
-        ),  # fmt: skip
+        ),
         ConfigTable(
             "plant_python",
             '[plant] kind = "python"',
@@ -148,7 +162,7 @@ def config_tables() -> tuple:
                 ConfigKey("params", "table of numbers", "the parameters p, in this order", None),
                 _NAME,
             ),
-        ),  # fmt: skip
+        ),
         ConfigTable(
             "plant_lti",
             '[plant] kind = "lti"',
@@ -163,7 +177,7 @@ def config_tables() -> tuple:
                 ConfigKey("x0", "list of numbers", "initial state", Note("zeros")),
                 _NAME,
             ),
-        ),  # fmt: skip
+        ),
         ConfigTable(
             "plant_builtin",
             '[plant] kind = "pendulum" | "dc_motor" | "two_mass" | "chain" | "crane"',
@@ -174,7 +188,7 @@ def config_tables() -> tuple:
                 ConfigKey("x0", "list of numbers", "initial state", Note("the plant's")),
                 ConfigKey("order", "index >= 0", "chain only: its order n", 2),
             ),
-        ),  # fmt: skip
+        ),
         ConfigTable(
             "channel",
             "[[channel]]",
@@ -260,7 +274,7 @@ def config_tables() -> tuple:
                     _field(ch, "observer_input"),
                 ),
             ),
-        ),  # fmt: skip
+        ),
         ConfigTable(
             "reference_bezier",
             '[channel.reference] kind = "bezier" (default)',
@@ -275,7 +289,7 @@ def config_tables() -> tuple:
                     for k in inspect.signature(RestToRest).parameters
                 ),
             ),
-        ),  # fmt: skip
+        ),
         ConfigTable(
             "reference_constant",
             '[channel.reference] kind = "constant"',
@@ -284,48 +298,25 @@ def config_tables() -> tuple:
                 ConfigKey("kind", "string", _KIND, REQUIRED),
                 ConfigKey("value", "number", "the set point", _arg(Constant, "value")),
             ),
-        ),  # fmt: skip
-        ConfigTable(
-            "disturbance_step",
-            '[[disturbance]] kind = "step"',
+        ),
+        _disturbance(
+            "step",
+            Step,
             "amplitude * [t >= time] added to a plant input.",
-            (
-                ConfigKey("kind", "string", _KIND, REQUIRED),
-                ConfigKey("input", "index >= 0", "plant input it is added to", 0),
-                *_args(Step, {"amplitude": "height [input units]", "time": "when [s]"}),
-            ),
-        ),  # fmt: skip
-        ConfigTable(
-            "disturbance_sine",
-            '[[disturbance]] kind = "sine"',
+            {"amplitude": "height [input units]", "time": "when [s]"},
+        ),
+        _disturbance(
+            "sine",
+            Sine,
             "amplitude * sin(omega t + phase) for t >= start.",
-            (
-                ConfigKey("kind", "string", _KIND, REQUIRED),
-                ConfigKey("input", "index >= 0", "plant input it is added to", 0),
-                *_args(
-                    Sine,
-                    {
-                        "amplitude": "[input units]",
-                        "omega": "[rad/s]",
-                        "phase": "[rad]",
-                        "start": "[s]",
-                    },
-                ),
-            ),
-        ),  # fmt: skip
-        ConfigTable(
-            "disturbance_spec",
-            '[[disturbance]] kind = "spec"',
+            {"amplitude": "[input units]", "omega": "[rad/s]", "phase": "[rad]", "start": "[s]"},
+        ),
+        _disturbance(
+            "spec",
+            SpecWaveform,
             "SPEC's waveform amplitude exp(-sin^2(0.2 t)) sin(4t) cos(t) + step [t >= step_time].",
-            (
-                ConfigKey("kind", "string", _KIND, REQUIRED),
-                ConfigKey("input", "index >= 0", "plant input it is added to", 0),
-                *_args(
-                    SpecWaveform,
-                    {"amplitude": "[input units]", "step": "[input units]", "step_time": "[s]"},
-                ),
-            ),
-        ),  # fmt: skip
+            {"amplitude": "[input units]", "step": "[input units]", "step_time": "[s]"},
+        ),
         ConfigTable(
             "solver",
             "[solver]",
@@ -334,13 +325,15 @@ def config_tables() -> tuple:
                 ConfigKey(name, kind, doc, _field(SolverSettings, name))
                 for name, kind, doc in _SOLVER
             ),
-        ),  # fmt: skip
+        ),
     )
+
+
+@functools.cache
+def _by_id() -> dict:
+    return {t.id: t for t in config_tables()}
 
 
 def table(table_id: str) -> ConfigTable:
     """The table with this ``id`` (``"channel"``, ``"solver"``, ``"disturbance_step"``...)."""
-    for t in config_tables():
-        if t.id == table_id:
-            return t
-    raise KeyError(table_id)
+    return _by_id()[table_id]

@@ -170,6 +170,14 @@ class SimulationResult:
                 out[f"{name}.{en.split('_', 1)[1] if en.startswith('in_') else en}"] = est[:, j]
         return out
 
+    def to_csv(self) -> str:
+        """The signals as CSV text: a header of signal names (``t`` first), one row per
+        recorded sample, every value as ``repr`` (round-trips exactly)."""
+        sig = self.signals()
+        table = np.column_stack(list(sig.values()))
+        lines = [",".join(sig)] + [",".join(repr(float(v)) for v in row) for row in table]
+        return "\n".join(lines) + "\n"
+
     def to_pandas(self):
         """The signals as a :class:`pandas.DataFrame` indexed by time (needs pandas)."""
         import pandas as pd
