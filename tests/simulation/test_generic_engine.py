@@ -382,3 +382,21 @@ def test_result_signals_to_pandas_and_metrics():
     m = r.metrics()["th"]
     assert m["final_error"] == pytest.approx(df["th.e"].iloc[-1])
     assert m["IAE"] > 0 and m["peak_error"] >= abs(m["final_error"])
+
+
+def test_a_batch_refuses_members_that_do_not_share_references():
+    # one kernel call reads the first member's references for every member: members with
+    # other references would silently run the first one's (found by a lane-engine test)
+    from dobadrc.simulation import build, run_batch
+
+    pl = pendulum()
+    setups = [
+        build(Scenario(pl, [Channel(0, 0, 2, scheme="roeso_adrc", beta=4.0, tuning=(5.0, 1.0, 0.3),
+                                    reference=RestToRest(0.0, y, 0.5, 2.0, r=3))], (), 3.0))
+        for y in (0.3, 0.4)
+    ]  # fmt: skip
+    with pytest.raises(ValueError, match="they differ in ref_par"):
+        run_batch(setups)
+    same = [build(setups[0].scenario), build(setups[0].scenario)]
+    a, b = run_batch(same)  # equal references in separate arrays are accepted
+    assert a.ISE(0) == b.ISE(0) and a.completed

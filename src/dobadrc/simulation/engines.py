@@ -88,6 +88,11 @@ def run_batch(setups, record=False, rtol=None, atol=None):
     for s in setups[1:]:
         if s.scenario.plant is not ref.scenario.plant or not np.array_equal(s.breaks, ref.breaks):
             raise ValueError("batch members must share the plant, timing and disturbances")
+        if s.shared is not ref.shared:  # the kernel reads the first member's for every member
+            for name, a, b in zip(ref.shared._fields, ref.shared, s.shared, strict=True):
+                if a is not b and not np.array_equal(a, b):
+                    raise ValueError(f"batch members must share the references, disturbances, "
+                                     f"wiring and sampling (they differ in {name})")  # fmt: skip
     sc = ref.scenario
     ks = sc.plant.kernels()
     if ks is None:
