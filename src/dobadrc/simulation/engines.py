@@ -82,6 +82,17 @@ def _finish(setup, engine, code, t_end, s_final, t=None, states=None, n_rhs=0, h
     return res
 
 
+def _same_array(a, b) -> bool:
+    """``np.array_equal(a, b)``, with a fast path for identical bytes (a sweep checks every
+    member: 26 ``array_equal`` calls cost ~150 us a member, ~3 % of a crane run)."""
+    if a is b:
+        return True
+    if isinstance(a, np.ndarray) and isinstance(b, np.ndarray):
+        if a.shape == b.shape and a.dtype == b.dtype and a.tobytes() == b.tobytes():
+            return True
+    return bool(np.array_equal(a, b))
+
+
 def run_batch(setups, record=False, rtol=None, atol=None):
     """Integrate several setups (same plant and shared arrays) in one parallel kernel call."""
     ref = setups[0]
@@ -90,7 +101,7 @@ def run_batch(setups, record=False, rtol=None, atol=None):
             raise ValueError("batch members must share the plant, timing and disturbances")
         if s.shared is not ref.shared:  # the kernel reads the first member's for every member
             for name, a, b in zip(ref.shared._fields, ref.shared, s.shared, strict=True):
-                if a is not b and not np.array_equal(a, b):
+                if not _same_array(a, b):
                     raise ValueError(f"batch members must share the references, disturbances, "
                                      f"wiring and sampling (they differ in {name})")  # fmt: skip
     sc = ref.scenario
