@@ -211,12 +211,14 @@ def test_plant_loop_margins_of_the_linearised_crane():
     for ch in ("y1", "y2"):
         L = plant_loop_gain(sc, ch)
         A1 = L.closed(1.0)  # the loop gain closed at k = 1 is the linearised loop again
-        assert np.max(np.abs(A1 - J)) <= 1e-9 * np.max(np.abs(J))
+        # measured 1.3e-21 and 2.1e-20: the loop is assembled from the plant's Jacobian and
+        # the controllers' matrices (simulation.stability), so it is affine in k to rounding
+        assert np.max(np.abs(A1 - J)) <= 1e-15 * np.max(np.abs(J))
         a = lambda X: np.max(np.linalg.eigvals(X).real)  # noqa: E731
-        assert a(A1) == pytest.approx(a(J), rel=1e-5)  # measured 3.4e-6 (ill-conditioned)
+        assert a(A1) == pytest.approx(a(J), rel=1e-9)  # measured 1.0e-12, 8.5e-11
         m = loop_margins(L)
-        scan = beta_scale_interval(sc, ch)  # measured agreement 5e-4 (the scan's noise)
-        assert m.gain_margin_lower == pytest.approx(scan["gain_margin_lower"], rel=2e-3)
+        scan = beta_scale_interval(sc, ch)  # measured agreement 6.8e-12, 6.7e-12
+        assert m.gain_margin_lower == pytest.approx(scan["gain_margin_lower"], rel=1e-9)
         assert (m.gain_margin_upper is None) == (scan["gain_margin_upper"] is None)
         gm, pm, wgc = _pc(L)
         i = int(np.argmin(pm))

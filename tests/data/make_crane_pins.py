@@ -6,8 +6,9 @@ Why a second file: the integrator now evaluates a segment's last stage one ulp b
 end (the left limit at a break, see ``simulation/integrator.py``), which removed rejected
 steps at the step disturbances and moved the crane's ISEs by at most 4.1e-6 relative (the
 old values were off by up to 3.5e-6 against the reference engine at rtol 1e-11, the new ones
-by 1e-9).  ``test_pins.py`` pins today's numbers exactly from this file and bounds the change
-against the first release's file.
+by 1e-9).  ``test_pins.py`` pins today's numbers from this file (exactly on the platform that
+wrote it, which the file records: ``tests/pins.py``) and bounds the change against the first
+release's file.
 """
 
 import json
@@ -23,10 +24,12 @@ from dobadrc.experiments.crane.reproduce import crane_sweep  # noqa: E402
 from dobadrc.experiments.crane.sampled_study import sampled_study  # noqa: E402
 from dobadrc.simulation import SweepPoint, grid_points  # noqa: E402
 from tests.experiments.crane.test_pins import OLD, SCHEMES, _scenario  # noqa: E402
+from tests.pins import numerics_platform  # noqa: E402
 
 KEYS = ("scheme", "beta_scale", "ISE_y1", "ISE_y2", "stable", "spectral_abscissa", "status")
 
-out = {"source": "tests/data/make_crane_pins.py (left-limit integrator), 2026-12-15"}
+out = {"source": "tests/data/make_crane_pins.py (left-limit integrator), 2026-12-17",
+       "platform": numerics_platform()}  # fmt: skip
 runs = {}
 for key, pin in OLD["runs"].items():
     sc = _scenario(pin)
@@ -44,7 +47,7 @@ mc = OLD["monte_carlo_seed3_n8"]
 pts = [SweepPoint(p["scheme"], p["beta_scale"], p["crane"], p["sample"]) for p in mc]
 rows = crane_sweep(CraneScenario(disturbance="voltage"), pts, progress=False)
 out["monte_carlo_seed3_n8"] = [
-    {**p, **{k: r[k] for k in ("ISE_y1", "ISE_y2", "stable", "status")}}
+    {**p, **{k: r[k] for k in ("ISE_y1", "ISE_y2", "stable", "status", "spectral_abscissa")}}
     for p, r in zip(mc, rows, strict=True)
 ]
 st = sampled_study(CraneScenario(disturbance="voltage"))

@@ -3,11 +3,11 @@
 import csv
 import json
 import os
-import pathlib
 
 import pytest
 
 from dobadrc.cli import main
+from tests import pins as pins_
 
 
 @pytest.fixture(scope="module")
@@ -126,13 +126,13 @@ def test_fig5_shapes_with_force_injection_default(outdir):
 
 def test_voltage_variant_gives_the_first_release_numbers(tmp_path):
     # source: tests/data/crane_pins.json (the first release's runs, re-pinned after the
-    # integrator's left-limit fix, which moved them by <= 4.1e-6; see test_pins.py)
-    pins = json.loads((pathlib.Path(__file__).parents[1] / "data" / "crane_pins.json").read_text())[
-        "runs"
-    ]
+    # integrator's left-limit fix, which moved them by <= 4.1e-6; see test_pins.py): 1e-9 on
+    # the platform that made the file, the measured cross-platform bound elsewhere
+    data = pins_.load("crane_pins.json")
+    pins, rel = data["runs"], 1e-9 if data["exact"] else pins_.ISE_REL
     out = tmp_path / "v"
     assert main(["reproduce", "--out", str(out), "--disturbance", "voltage", "--no-sweep"]) == 0
     s = json.loads((out / "summary.json").read_text())
     for scheme in ("roeso_adrc", "dob_adrc"):
         for k in ("ISE_y1", "ISE_y2"):
-            assert s["nominal"][scheme][k] == pytest.approx(pins[f"voltage/{scheme}"][k], rel=1e-9)
+            assert s["nominal"][scheme][k] == pytest.approx(pins[f"voltage/{scheme}"][k], rel=rel)

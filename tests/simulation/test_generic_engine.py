@@ -299,7 +299,9 @@ def test_lti_stability_matches_closed_loop_eigenvalues(scheme, stable):
     ch = Channel(0, 0, 2, scheme=scheme, beta=1.0, tuning=(4.0, 1.0, 0.2), reference=Constant(0))
     res = simulate(Scenario(pl, [ch], [Step(0, 0.01, 1.0)], 20.0), record=False)
     want = _closed_loop_abscissa(P.A, P.B, P.C, ch.design().system())
-    assert res.spectral_abscissa == pytest.approx(want, rel=1e-5, abs=1e-6)
+    # measured equal to the last bit: the plant is linear, so its central differences are
+    # exact to rounding, and the controller's matrices enter as they are
+    assert res.spectral_abscissa == pytest.approx(want, rel=1e-12, abs=1e-14)
     assert res.stable is stable and (want < 0) is stable
 
 

@@ -2,11 +2,23 @@
 
 The operating point is the plant's equilibrium with the outputs at the references' final
 values (``Plant.equilibrium``; the controllers in the steady state that produces the holding
-inputs), or, for a plant without an equilibrium solver, the run's final state.  Continuous
-loops: eigenvalues of the central-difference Jacobian of the engine's own right-hand side
-(disturbances off, references settled).  Sampled-data loops: the plant linearised for held
-inputs, discretised exactly (ZOH), closed with the discrete controllers, the optional delay
-and the algebraic loop through ``D``; the abscissa is ``log(spectral radius) / Ts``.
+inputs), or, for a plant without an equilibrium solver, the run's final state.  Both kinds
+of loop are assembled from the plant linearised for held inputs (central differences of the
+engine's own plant evaluation, disturbances off, references settled)::
+
+    dx' = A dx + B du,    dy = C dx      (du: the channels' inputs, dy: their outputs)
+
+and the controllers' own matrices, which are exact (the controllers are linear).
+Continuous loops: ``u_c = C_c x_c + D_c e_c``, ``x_c' = A_c x_c + b_e e_c + b_u u_c`` closed
+around ``(A, B, C)``; the abscissa is the largest real part of its eigenvalues.  Sampled-data
+loops: the plant discretised exactly (ZOH), closed with the discrete controllers, the
+optional delay and the algebraic loop through ``D``; the abscissa is
+``log(spectral radius) / Ts``.
+
+Why not difference the whole loop: the controllers' rows of the loop Jacobian reach 4.6e10 on
+the crane (observer gains ``l_i ~ omega_o^i``), and a central difference of a row that large
+carries rounding noise of order one into its small entries; the eigenvalues then moved by up
+to 4e-4 1/s between two BLAS kernels.  Assembled, the plant's rows alone are differenced.
 """
 
 from __future__ import annotations
@@ -96,9 +108,10 @@ def linearised_loop(setup, result=None):
     sh = _quiet(setup.shared)
     w = make_work(sh, setup.run.ns)
     jac, t = jacobian_callable(setup), _t_settled(setup)
+    plant = _plant_matrices(setup, s, holds, sh._replace(sampled=1), jac, w, t)
     if setup.sampled:
-        return _sampled_matrix(setup, s, holds, sh, jac, w, t), setup.scenario.sample_time
-    return jac(t, s, np.arange(setup.run.off[-1]), sh, setup.run, w), None
+        return _sampled_matrix(setup, plant), setup.scenario.sample_time
+    return _continuous_matrix(setup, plant), None
 
 
 def spectral_abscissa(setup, result=None) -> float:
@@ -127,11 +140,10 @@ def _central(fn, x, j):
     return (fn(xp) - fn(xm)) / (2 * d)
 
 
-def _sampled_matrix(setup, s_op, holds, sh, jac, w, t):
-    from scipy.linalg import expm
-
+def _plant_matrices(setup, s_op, holds, sh, jac, w, t):
+    """``(A, B, C)`` of the module docstring at ``s_op``, the channels' inputs held at
+    ``holds`` (``sh`` in sampled mode, so that the loop's right-hand side holds them)."""
     sc = setup.scenario
-    Ts = sc.sample_time
     pl = sc.plant
     n = pl.nx
     run = setup.run
@@ -143,13 +155,48 @@ def _sampled_matrix(setup, s_op, holds, sh, jac, w, t):
 
     for c in range(nch):
         B[:, c] = _central(lambda hh: _plant_rhs(setup, sh, t, s_op, hh)[:n], holds, c)
-    M = expm(np.block([[A, B], [np.zeros((nch, n + nch))]]) * Ts)
-    Phi, Gam = M[:n, :n], M[:n, n:]
     C = np.zeros((nch, n))
     u0 = np.zeros(pl.nu)
     rows = [ch.output for ch in sc.channels]
     for j in range(n):
         C[:, j] = _central(lambda x: pl.h(t, x, u0, run.p)[rows], s_op, j)
+    return A, B, C
+
+
+def _continuous_matrix(setup, plant):
+    """The continuous loop's Jacobian over plant and controller states, assembled."""
+    A, B, C = plant
+    run = setup.run
+    n = A.shape[0]
+    off = run.off
+    N = int(off[-1])
+    J = np.zeros((N, N))
+    J[:n, :n] = A
+    for c in range(setup.nch):
+        o, m = int(off[c]), int(off[c + 1] - off[c])
+        Ac, be, bu = run.cA[c, :m, :m], run.cBe[c, :m], run.cBu[c, :m]
+        cc, dc = run.cC[c, :m], float(run.cD[c])
+        row_u = np.zeros(N)  # du_c = C_c dx_c + D_c de_c,  de_c = C[c] dx
+        row_u[o : o + m] = cc
+        row_u[:n] = dc * C[c]
+        J[:n] += np.outer(B[:, c], row_u)
+        J[o : o + m, o : o + m] += Ac
+        J[o : o + m, :n] += np.outer(be, C[c])
+        J[o : o + m] += np.outer(bu, row_u)
+    return J
+
+
+def _sampled_matrix(setup, plant):
+    """The sampled loop's transition matrix over one sample (ZOH plant, delays), assembled."""
+    from scipy.linalg import expm
+
+    A, B, C = plant
+    sc = setup.scenario
+    Ts = sc.sample_time
+    n = A.shape[0]
+    nch = setup.nch
+    M = expm(np.block([[A, B], [np.zeros((nch, n + nch))]]) * Ts)
+    Phi, Gam = M[:n, :n], M[:n, n:]
     ds = setup.discrete
     sizes = [d.nstates for d in ds]
     delays = [ch.delay for ch in sc.channels]

@@ -9,8 +9,11 @@ break (a stage at a segment's end is evaluated one ulp before it): the fix remov
 steps at the step disturbances and moved the ISEs by at most 4.1e-6 relative, towards the
 reference engine at rtol 1e-11 (see ``test_fix_moved_the_numbers_towards_the_reference``).
 ``tests/data/crane_pins.json`` (``tests/data/make_crane_pins.py``) pins today's numbers:
-ISEs to 1e-9 relative, ``n_rhs`` exactly; ``test_today_within_the_fix_of_the_first_release``
-bounds the distance between the two files.
+ISEs to 1e-9 relative, ``n_rhs`` exactly, on the platform that made the file (an AMD EPYC);
+elsewhere within the measured cross-platform bounds of ``tests/pins.py``
+(``crane_pins_intel.json``, the same code's numbers on an Intel Xeon with AVX-512, shows
+them); ``test_today_within_the_fix_of_the_first_release`` bounds the distance to the first
+release's file.
 """
 
 import json
@@ -22,10 +25,12 @@ import pytest
 from dobadrc.experiments.crane import CraneScenario, simulate_crane
 from dobadrc.experiments.crane.reproduce import crane_sweep
 from dobadrc.simulation import SweepPoint, grid_points
+from tests import pins as P
 
 DATA = pathlib.Path(__file__).parents[2] / "data"
 OLD = json.loads((DATA / "crane_pins_pre_redesign.json").read_text())
-PINS = json.loads((DATA / "crane_pins.json").read_text())
+PINS = P.load("crane_pins.json")
+INTEL = P.load("crane_pins_intel.json")
 #: measured: the left-limit fix moved the first release's ISEs by at most 4.06e-6
 FIX_REL = 5e-6
 SCHEMES = ("roeso_adrc", "dob_adrc")
@@ -37,9 +42,7 @@ def _spec_xi(t):
     return np.vstack([10 * w + 5 * st, w + 0.5 * st])
 
 
-def _kind(status):
-    """The status without its parenthesis (the bounds are now named by the plant)."""
-    return status.split(" (")[0]
+_kind = P.kind
 
 
 def _scenario(pin):
@@ -56,17 +59,10 @@ def test_run_unchanged(key):
     sc = _scenario(pin)
     crane = sc.crane.replace(**pin["crane"]) if "crane" in pin else None
     r = simulate_crane(sc, pin["scheme"], record=False, crane=crane)
-    assert _kind(r.status) == _kind(pin["status"])
-    assert r.t_end == pytest.approx(pin["t_end"], rel=1e-12)
-    assert r.n_rhs == pin["n_rhs"]
-    assert r.ISE("y1") == pytest.approx(pin["ISE_y1"], rel=1e-9)
-    assert r.ISE("y2") == pytest.approx(pin["ISE_y2"], rel=1e-9)
-    # continuous loops: the same Jacobian; sampled ones take the output rows by central
-    # differences of h (the first release used the rows themselves): 1e-7
-    rel = 1e-9 if sc.sample_time is None else 1e-7
-    a, b = r.spectral_abscissa, pin["spectral_abscissa"]
-    assert a == pytest.approx(b, rel=rel, abs=1e-12) or (np.isinf(a) and np.isinf(b))
-    assert r.stable == pin["stable"]
+    got = {"status": r.status, "stable": r.stable, "t_end": r.t_end, "n_rhs": r.n_rhs,
+           "ISE_y1": r.ISE("y1"), "ISE_y2": r.ISE("y2"),
+           "spectral_abscissa": r.spectral_abscissa}  # fmt: skip
+    P.check(got, pin, PINS["exact"], key, sampled=sc.sample_time is not None)
 
 
 @pytest.mark.parametrize("mode", ["voltage", "force"])
@@ -80,9 +76,7 @@ def test_sweeps_unchanged(mode):
     assert len(rows) == len(pins) == 42
     for row, pin in zip(rows, pins, strict=True):
         assert (row["scheme"], row["beta_scale"]) == (pin["scheme"], pin["beta_scale"])
-        for k in ("ISE_y1", "ISE_y2", "spectral_abscissa"):
-            assert row[k] == pytest.approx(pin[k], rel=1e-9), (k, row)
-        assert row["stable"] == pin["stable"] and _kind(row["status"]) == _kind(pin["status"])
+        P.check(row, pin, PINS["exact"], mode)
 
 
 def test_monte_carlo_sample_unchanged():
@@ -90,9 +84,7 @@ def test_monte_carlo_sample_unchanged():
     pts = [SweepPoint(p["scheme"], p["beta_scale"], p["crane"], p["sample"]) for p in pins]
     rows = crane_sweep(CraneScenario(disturbance="voltage"), pts, progress=False)
     for row, pin in zip(rows, pins, strict=True):
-        assert _kind(row["status"]) == _kind(pin["status"]) and row["stable"] == pin["stable"]
-        for k in ("ISE_y1", "ISE_y2"):
-            assert row[k] == pytest.approx(pin[k], rel=1e-9), (k, row)
+        P.check(row, pin, PINS["exact"], "monte carlo")
 
 
 def test_sampled_study_and_instability_onsets_unchanged():
@@ -106,9 +98,7 @@ def test_sampled_study_and_instability_onsets_unchanged():
             b["scheme"],
             b["sample_time"],
         )
-        assert a["stable"] == b["stable"]
-        for k in ("ISE_y1", "ISE_y2"):
-            assert a[k] == pytest.approx(b[k], rel=1e-9)
+        P.check(a, b, PINS["exact"], "sampled study", sampled=True)
     for m, per in pin["first_unstable"].items():
         for s, ts in per.items():
             got = st["first_unstable"][m][s]
@@ -153,3 +143,22 @@ def test_fix_moved_the_numbers_towards_the_reference():
     new = PINS["runs"][key]["ISE_y1"] / ref.ISE("y1") - 1.0
     assert abs(old) > 3e-6  # measured 4.02e-6
     assert abs(new) < 2e-7  # measured 4.6e-8
+
+
+def test_two_platforms_agree_within_the_cross_platform_bounds():
+    # the same code and packages on an Intel Xeon with AVX-512 (crane_pins_intel.json) and on
+    # the AMD EPYC that made crane_pins.json: the bounds of tests/pins.py hold between them,
+    # and they are not vacuous (the step counts of the two differ in 16 of the 44 runs)
+    # (Intel's continuous abscissas are those of the earlier whole-loop difference Jacobian:
+    # within its noise, measured 3.4e-4 1/s, of today's assembled ones)
+    assert not INTEL["exact"] or not PINS["exact"]
+    n_differ = 0
+    for where, a, b in _ise_pairs(PINS, INTEL):
+        sa, sb = a.get("spectral_abscissa"), b.get("spectral_abscissa")
+        b = {k: v for k, v in b.items() if k != "spectral_abscissa"}
+        if sa is not None and sb is not None and np.isfinite(sb):
+            assert abs(sa - sb) <= 1e-3, where
+        P.check(a, b, False, where, sampled="sampled" in where)
+        n_differ += "n_rhs" in a and a["n_rhs"] != b["n_rhs"]
+    assert n_differ >= 10
+    assert PINS["sampled_study"]["first_unstable"] == INTEL["sampled_study"]["first_unstable"]
