@@ -6,13 +6,14 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
+
+from ._numba import stable_njit
 
 __all__ = ["catmull_rom", "tabulate"]
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@stable_njit(cache=True, inline="always", error_model="numpy")
 def catmull_rom(table, off, n, x):
     """Value at the fractional sample index ``x`` of ``table[off : off + n]``.
 

@@ -21,9 +21,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-import numba
 import numpy as np
 
+from ._numba import stable_njit
 from ._tables import catmull_rom, tabulate
 
 __all__ = [
@@ -207,7 +207,7 @@ class FunctionReference:
         )
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@stable_njit(cache=True, inline="always", error_model="numpy")
 def horner(c, base, n, x):
     """Polynomial value of the ``n`` coefficients ``c[base:base + n]`` (highest first)."""
     r = 0.0

@@ -22,10 +22,10 @@ import os
 import shutil
 import subprocess
 
-import numba
 import numpy as np
 
 from .._files import atomic_write
+from .._numba import stable_njit
 from .c_source import c_source, check_c_name
 
 __all__ = ["CController", "compile_c", "export_c", "float_error_bound", "load_c_controller"]
@@ -186,7 +186,7 @@ def load_c_controller(source_path: str, name: str, nstates: int, real="double", 
     return CController(compile_c(source_path), name, nstates, real, Ts)
 
 
-@numba.njit(cache=True)
+@stable_njit(cache=True)
 def _recursion(Phi, Ge, Gu, C0, De, Du, one, E, delay, obs_cmd):  # pragma: no cover - compiled
     """The generated code's arithmetic without limits, in the dtype of its arguments (loops
     in the C code's order; numba keeps float32 arithmetic in float32)."""

@@ -12,13 +12,14 @@ the (clipped) pending command of the previous sample.  Plain arithmetic: numba c
 
 from __future__ import annotations
 
-import numba
 import numpy as np
+
+from .._numba import stable_njit
 
 __all__ = ["run_samples", "sample_bounds", "sample_step", "solve_limited"]
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@stable_njit(cache=True, inline="always", error_model="numpy")
 def solve_limited(base, d_u, lo, hi):
     """Solve ``u_cmd = base + d_u sat(u_cmd)``, ``u_app = clip(u_cmd, lo, hi)`` exactly.
 
@@ -63,11 +64,11 @@ def sample_step(Phi, Gam, C, D, x, x_next, n, e, lo, hi, pending, delay, obs_cmd
     return u_cmd, u_app, pending
 
 
-_bounds_jit = numba.njit(cache=True, inline="always", error_model="numpy")(sample_bounds)
-_step_jit = numba.njit(cache=True, inline="always", error_model="numpy")(sample_step)
+_bounds_jit = stable_njit(cache=True, inline="always", error_model="numpy")(sample_bounds)
+_step_jit = stable_njit(cache=True, inline="always", error_model="numpy")(sample_step)
 
 
-@numba.njit(cache=True, error_model="numpy")
+@stable_njit(cache=True, error_model="numpy")
 def run_samples(Phi, Gam, C, D, x, E, u_lo, u_hi, rate, Ts, u_prev, pending, delay, obs_cmd):
     """Many samples in a row: :func:`sample_bounds` then :func:`sample_step` per entry of
     ``E`` (what a loop of ``DiscreteController.step(e)`` does, compiled).  Updates ``x`` in

@@ -389,10 +389,20 @@ class Plant:
 def _compile_functions(f, h, nx, nu, npar, ny):
     import numba
 
+    from .._numba import stable_njit
+
     out = []
     for fn, n in ((f, nx), (h, ny)):
-        jf = fn if isinstance(fn, numba.core.dispatcher.Dispatcher) else numba.njit(cache=True)(fn)
-        src = inspect.getsource(jf.py_func) if hasattr(jf, "py_func") else repr(fn)
+        py = fn.py_func if isinstance(fn, numba.core.dispatcher.Dispatcher) else fn
+        try:
+            src = inspect.getsource(py)
+        except (OSError, TypeError):  # no source file (typed at a prompt): the bytecode
+            src = repr(getattr(py, "__code__", fn))
         key = hashlib.sha256(src.encode()).hexdigest()
+        # a dispatcher made here gets a uuid that is the same in every process, so that the
+        # adapter closing over it hits numba's disk cache (dobadrc._numba); a dispatcher the
+        # user made keeps its own (random) one: its adapter compiles once per process
+        is_disp = isinstance(fn, numba.core.dispatcher.Dispatcher)
+        jf = fn if is_disp else stable_njit(extra=key, cache=True)(fn)
         out.append(_adapter(jf, nx, nu, npar, n, key))
     return tuple(out)

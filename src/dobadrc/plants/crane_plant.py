@@ -50,9 +50,9 @@ _R = len(PARAM_NAMES)  # first output-row parameter
 
 
 def _jit(fn):
-    import numba
+    from .._numba import stable_njit
 
-    return numba.njit(cache=True, inline="always", error_model="numpy")(fn)
+    return stable_njit(cache=True, inline="always", error_model="numpy")(fn)
 
 
 _ACC = None

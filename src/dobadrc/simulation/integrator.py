@@ -21,6 +21,7 @@ import math
 import numba
 import numpy as np
 
+from .._numba import stable_njit
 from ..design.sample_step import sample_bounds, sample_step
 from ..plants.base import as_pointer
 from .arrays import Run
@@ -38,9 +39,9 @@ __all__ = [
     "sample_controllers",
 ]
 
-_jit = numba.njit(cache=True, error_model="numpy")
-_step = numba.njit(cache=True, error_model="numpy", inline="always")(sample_step)
-_bounds = numba.njit(cache=True, error_model="numpy", inline="always")(sample_bounds)
+_jit = stable_njit(cache=True, error_model="numpy")
+_step = stable_njit(cache=True, error_model="numpy", inline="always")(sample_step)
+_bounds = stable_njit(cache=True, error_model="numpy", inline="always")(sample_bounds)
 
 _C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0])
 _A = np.array(
@@ -80,7 +81,7 @@ def _diverged(s, ns, bounds, nx):
     return STATUS_OK
 
 
-_diverged_jit = numba.njit(cache=True, error_model="numpy", inline="always")(_diverged)
+_diverged_jit = stable_njit(cache=True, error_model="numpy", inline="always")(_diverged)
 
 
 @_jit
@@ -307,7 +308,7 @@ def _member(B, b):
                B.cD[b], B.ff[b], B.dPhi[b], B.dGam[b], B.dC[b], B.dD[b])  # fmt: skip
 
 
-@numba.njit(cache=True, parallel=True, error_model="numpy")
+@stable_njit(cache=True, parallel=True, error_model="numpy")
 def integrate_batch(f, hf, sh, B, grid, tol, max_steps, OUT, HOLDS, counts, t_reached, S_final):
     """Every member of the batch ``B`` in parallel (``prange``), continuous or sampled.
 

@@ -23,9 +23,9 @@ from __future__ import annotations
 
 from collections import namedtuple
 
-import numba
 import numpy as np
 
+from .._numba import stable_njit
 from ..disturbances import DIST_SPEC, disturbance_value, spec_waveform
 from ..plants.base import as_pointer
 from ..references import reference_value
@@ -43,8 +43,8 @@ __all__ = [
     "reference_at",
 ]
 
-_jit = numba.njit(cache=True, error_model="numpy")
-_inline = numba.njit(cache=True, error_model="numpy", inline="always")
+_jit = stable_njit(cache=True, error_model="numpy")
+_inline = stable_njit(cache=True, error_model="numpy", inline="always")
 _ref = _inline(reference_value)
 _dist = _inline(disturbance_value)
 _spec = _inline(spec_waveform)
