@@ -30,7 +30,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import LinAlgWarning
-from scipy.signal import cont2discrete
 
 from .._validation import check_positive
 from .linear import LinearSystem
@@ -141,6 +140,8 @@ def discretize(
         try:
             with np.errstate(over="raise", invalid="raise"), warnings.catch_warnings():
                 warnings.simplefilter("error", LinAlgWarning)  # tustin's solve, near singular
+                from scipy.signal import cont2discrete  # lazily: scipy.signal costs 1.4 s
+
                 Phi, Gam, Cd, Dd, _ = cont2discrete((A, B, C, D), T_eff, method=m)
         except (FloatingPointError, LinAlgWarning):
             Phi = None

@@ -11,7 +11,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import signal
 
 __all__ = ["LinearSystem", "Polynomial"]
 
@@ -125,6 +124,8 @@ class LinearSystem:
         o = self.index(output, "output")
         if self.nstates == 0:
             return Polynomial(np.array([self.D[o, i]]), np.array([1.0]))
+        from scipy import signal  # lazily: importing scipy.signal costs 1.4 s
+
         num, den = signal.ss2tf(self.A, self.B[:, [i]], self.C[[o], :], self.D[[o]][:, [i]])
         return Polynomial(_trim(num[0]), den)
 
