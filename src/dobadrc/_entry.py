@@ -26,12 +26,12 @@ import sys  # noqa: E402
 
 
 def _import_quietly():
-    """Import the command line and matplotlib with Ctrl-C still held back, then restore
-    Python's handler.  Returns ``main`` and whether Ctrl-C came."""
+    """Import the command line with Ctrl-C still held back, then restore Python's handler.
+    Returns ``main`` and whether Ctrl-C came."""
     try:
-        import matplotlib
-
-        matplotlib.use("Agg")
+        # figures go to files: Agg, chosen by name so that commands that draw nothing do not
+        # import matplotlib (0.44 s of every start)
+        os.environ["MPLBACKEND"] = "Agg"
         from .cli.main import main
     finally:
         if not _IGNORED:

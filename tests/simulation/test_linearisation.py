@@ -1,9 +1,9 @@
 """The closed loop's linearisation (``simulation.stability``): assembled from the plant's
 Jacobian and the controllers' own matrices.
 
-References: the central-difference Jacobian of the engine's whole loop right-hand side
-(``loop_jacobian``, which the stability verdicts used before), and the same computation in a
-process whose OpenBLAS runs other kernels (``OPENBLAS_CORETYPE``)."""
+References: the central-difference Jacobian of the engine's whole loop right-hand side (what
+the stability verdicts used before, written here over ``loop_rhs_arrays``), and the same
+computation in a process whose OpenBLAS runs other kernels (``OPENBLAS_CORETYPE``)."""
 
 from __future__ import annotations
 
@@ -18,8 +18,7 @@ import pytest
 
 from dobadrc.experiments.crane import CraneScenario
 from dobadrc.simulation import build
-from dobadrc.simulation.engines import jacobian_callable
-from dobadrc.simulation.loop_rhs import make_work
+from dobadrc.simulation.loop_rhs import loop_rhs_arrays, make_work
 from dobadrc.simulation.stability import (
     _quiet,
     _t_settled,
@@ -41,7 +40,21 @@ def test_assembled_jacobian_equals_the_whole_loop_difference(scheme):
     s, _ = operating_point(st)
     sh = _quiet(st.shared)
     w = make_work(sh, st.run.ns)
-    K = jacobian_callable(st)(_t_settled(st), s, np.arange(st.run.off[-1]), sh, st.run, w)
+    f, h = st.scenario.plant.kernels()
+    t, N = _t_settled(st), int(st.run.off[-1])
+
+    def rhs(x):
+        ds = np.empty(x.size)
+        loop_rhs_arrays(t, x, ds, f, h, sh, st.run, w)
+        return ds[:N]
+
+    K = np.empty((N, N))
+    for j in range(N):  # the whole loop, differenced as the engine did before
+        d = 1e-6 * max(1.0, abs(s[j]))
+        sp, sm = s.copy(), s.copy()
+        sp[j] += d
+        sm[j] -= d
+        K[:, j] = (rhs(sp) - rhs(sm)) / (2.0 * d)
     assert J.shape == K.shape == (st.run.off[-1],) * 2
     scale = np.maximum(np.abs(K).max(axis=1, keepdims=True), 1.0)
     assert np.max(np.abs(J - K) / scale) < 1e-9

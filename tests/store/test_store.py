@@ -63,7 +63,9 @@ def _count(store):
 def test_sigkill_at_random_moments_then_resume_gives_the_uninterrupted_store(
     tmp_path, pendulum_config, capsys
 ):
-    betas, total = "0.5:1.5:30", 300  # 2 schemes x 5 masses x 30 beta scales
+    # 2 schemes x 5 masses x 60 beta scales: since a new process no longer recompiles the
+    # engine, its start takes ~1 s and 300 runs were done before the kill window closed
+    betas, total = "0.5:1.5:60", 600
     assert main(_argv(pendulum_config, tmp_path / "ref.sqlite", tmp_path / "ref", betas,
                       "--chunk", "4")) == 0  # fmt: skip
     ref = _rows(tmp_path / "ref.sqlite")
@@ -76,7 +78,7 @@ def test_sigkill_at_random_moments_then_resume_gives_the_uninterrupted_store(
         proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         t0 = time.monotonic()
         if kills < 2:  # a random moment of the start (imports, store creation, compilation)
-            time.sleep(rng.uniform(0.2, 2.5))
+            time.sleep(rng.uniform(0.1, 1.2))
         else:  # a random moment while chunks are being committed
             while _count(store) == before and proc.poll() is None and time.monotonic() - t0 < 60:
                 time.sleep(0.01)

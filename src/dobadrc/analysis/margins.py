@@ -27,7 +27,6 @@ import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from scipy import optimize
 
 __all__ = ["LoopGain", "LoopMargins", "chain_and_controller", "loop_gain", "loop_margins"]
 
@@ -182,6 +181,8 @@ def _grid(L: LoopGain, points=20000) -> np.ndarray:
 
 def _roots(f, w):
     """Roots of ``f`` on the grid ``w``: sign changes refined by Brent's method."""
+    from scipy import optimize  # lazily: scipy.optimize costs 0.3 s of every command's start
+
     v = f(w)
     out = []
     for i in np.nonzero(np.sign(v[:-1]) * np.sign(v[1:]) < 0)[0]:
@@ -194,6 +195,8 @@ def _disk(L: LoopGain, w) -> float:
     g = np.abs(1.0 / (1.0 + L(w)) - 0.5)
     i = int(np.argmax(g))
     lo, hi = w[max(i - 1, 0)], w[min(i + 1, w.size - 1)]
+    from scipy import optimize
+
     res = optimize.minimize_scalar(lambda x: -abs(1.0 / (1.0 + L(x)) - 0.5), bounds=(lo, hi),
                                    method="bounded", options={"xatol": 1e-12 * hi})  # fmt: skip
     return 1.0 / max(g[i], -res.fun)

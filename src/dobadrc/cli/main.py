@@ -7,6 +7,7 @@ exit status 2, never a traceback.
 
 from __future__ import annotations
 
+import os
 import sys
 
 from .analysis import add_bode, add_discrete
@@ -63,9 +64,12 @@ def build_parser() -> Parser:
 
 def main(argv=None) -> int:
     """Entry point of the ``dobadrc`` console script; returns the exit status."""
-    import matplotlib
+    if "matplotlib" in sys.modules:  # imported already (in-process callers): switch it
+        import matplotlib
 
-    matplotlib.use("Agg")
+        matplotlib.use("Agg")
+    else:  # chosen by name: a command that draws nothing never imports matplotlib
+        os.environ["MPLBACKEND"] = "Agg"
     try:
         args = build_parser().parse_args(argv)
         if getattr(args, "allow_large", False):

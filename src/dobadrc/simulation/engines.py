@@ -13,12 +13,12 @@ import numpy as np
 from . import integrator as I
 from .arrays import build, stack
 from .loop_rhs import (
-    loop_jacobian,
-    loop_jacobian_py,
     loop_rhs_arrays,
     loop_rhs_py,
     make_view_py,
     make_work,
+    plant_matrices,
+    plant_matrices_py,
 )
 from .result import SimulationResult
 from .stability import spectral_abscissa
@@ -196,15 +196,16 @@ def _plant_rhs(setup, sh, t, s, held):
     return ds
 
 
-def jacobian_callable(setup):
-    """``J(t, s, idx, shared, run, w)`` for the setup's plant (compiled or Python)."""
+def plant_matrices_callable(setup):
+    """``(t, s, held, shared, run, w) -> (A, B, C)`` of the setup's plant (compiled or Python;
+    :func:`~dobadrc.simulation.loop_rhs.plant_matrices`)."""
     ks = setup.scenario.plant.kernels()
     if ks is not None:
         f, h = ks
-        return lambda t, s, idx, sh, run, w: loop_jacobian(t, s, idx, f, h, sh, run, w)
+        return lambda t, s, held, sh, run, w: plant_matrices(t, s, held, f, h, sh, run, w)
     pl = setup.scenario.plant
-    return lambda t, s, idx, sh, run, w: loop_jacobian_py(
-        t, s, idx, pl.f_into, pl.h_into, sh, run, w
+    return lambda t, s, held, sh, run, w: plant_matrices_py(
+        t, s, held, pl.f_into, pl.h_into, sh, run, w
     )
 
 

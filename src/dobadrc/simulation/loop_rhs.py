@@ -33,13 +33,13 @@ from ..references import reference_value
 __all__ = [
     "View",
     "Work",
-    "loop_jacobian",
     "loop_rhs",
     "loop_rhs_arrays",
     "loop_rhs_py",
     "loop_signals",
     "make_view",
     "make_work",
+    "plant_matrices",
     "reference_at",
 ]
 
@@ -200,29 +200,51 @@ def loop_signals(ts, states, holds, Ts, f, h, sh, run, w, out):
             R[k, c], RN[k, c] = reference_at(t, vw, c)
 
 
-def _make_jacobian(rhs, view):
-    def loop_jacobian(t, s, idx, f, h, sh, run, w):
-        """Central-difference Jacobian of :func:`loop_rhs` over the states ``idx``."""
+def _make_plant_matrices(rhs, view):
+    def plant_matrices(t, s, held, f, h, sh, run, w):
+        """``(A, B, C)``: central differences (step ``1e-6 max(1, |.|)``) of the plant rows of
+        :func:`loop_rhs` and of the channels' outputs at ``(t, s)``, along each plant state
+        (``A``, ``C``) and each channel's held input (``B``); ``sh`` in sampled mode, so that
+        the inputs are ``held``."""
         vw = view(sh, run, w)
-        m = idx.size
-        J = np.empty((m, m))
+        nx = sh.nx
+        nch = held.size
+        A = np.empty((nx, nx))
+        B = np.empty((nx, nch))
+        C = np.empty((nch, nx))
         f1 = np.empty(s.size)
         f2 = np.empty(s.size)
+        y1 = np.empty(nch)
         sp = s.copy()
-        for col in range(m):
-            i = idx[col]
+        for c in range(nch):
+            w.held[c] = held[c]
+        for i in range(nx):
             d = 1e-6 * max(1.0, abs(s[i]))
             sp[i] = s[i] + d
             rhs(t, sp, f1, f, h, vw)
+            for c in range(nch):
+                y1[c] = w.y[sh.ch_out[c]]
             sp[i] = s[i] - d
             rhs(t, sp, f2, f, h, vw)
             sp[i] = s[i]
-            for row in range(m):
-                J[row, col] = (f1[idx[row]] - f2[idx[row]]) / (2.0 * d)
-        return J
+            for r in range(nx):
+                A[r, i] = (f1[r] - f2[r]) / (2.0 * d)
+            for c in range(nch):
+                C[c, i] = (y1[c] - w.y[sh.ch_out[c]]) / (2.0 * d)
+        for c in range(nch):
+            d = 1e-6 * max(1.0, abs(held[c]))
+            w.held[c] = held[c] + d
+            rhs(t, s, f1, f, h, vw)
+            w.held[c] = held[c] - d
+            rhs(t, s, f2, f, h, vw)
+            w.held[c] = held[c]
+            for r in range(nx):
+                B[r, c] = (f1[r] - f2[r]) / (2.0 * d)
+        return A, B, C
 
-    return loop_jacobian
+    return plant_matrices
 
 
-loop_jacobian = _jit(_make_jacobian(loop_rhs, make_view))
-loop_jacobian_py = _make_jacobian(loop_rhs_py, make_view_py)
+#: compiled (plant as C callbacks) and in Python (plants that do not compile)
+plant_matrices = _jit(_make_plant_matrices(loop_rhs, make_view))
+plant_matrices_py = _make_plant_matrices(loop_rhs_py, make_view_py)

@@ -98,17 +98,16 @@ def linearised_loop(setup, result=None):
     settled), ``Ts = None`` for a continuous loop (``A`` its Jacobian) or the sample time of a
     sampled one (``A`` the closed loop's transition matrix); ``None`` without an operating
     point."""
-    from .engines import jacobian_callable
+    from .engines import plant_matrices_callable
     from .loop_rhs import make_work
 
     op = operating_point(setup, result)
     if op is None:
         return None
     s, holds = op
-    sh = _quiet(setup.shared)
+    sh = _quiet(setup.shared)._replace(sampled=1)  # the plant's inputs held at ``holds``
     w = make_work(sh, setup.run.ns)
-    jac, t = jacobian_callable(setup), _t_settled(setup)
-    plant = _plant_matrices(setup, s, holds, sh._replace(sampled=1), jac, w, t)
+    plant = plant_matrices_callable(setup)(_t_settled(setup), s, holds, sh, setup.run, w)
     if setup.sampled:
         return _sampled_matrix(setup, plant), setup.scenario.sample_time
     return _continuous_matrix(setup, plant), None
@@ -128,39 +127,6 @@ def spectral_abscissa(setup, result=None) -> float:
         return float(np.max(lam.real))
     rho = float(np.max(np.abs(lam)))
     return float(np.log(rho) / Ts) if rho > 0 else -float("inf")
-
-
-def _central(fn, x, j):
-    """Central difference of ``fn`` along entry ``j`` of ``x`` (step ``1e-6 max(1, |x_j|)``,
-    as the engine's Jacobian)."""
-    d = 1e-6 * max(1.0, abs(x[j]))
-    xp, xm = x.copy(), x.copy()
-    xp[j] += d
-    xm[j] -= d
-    return (fn(xp) - fn(xm)) / (2 * d)
-
-
-def _plant_matrices(setup, s_op, holds, sh, jac, w, t):
-    """``(A, B, C)`` of the module docstring at ``s_op``, the channels' inputs held at
-    ``holds`` (``sh`` in sampled mode, so that the loop's right-hand side holds them)."""
-    sc = setup.scenario
-    pl = sc.plant
-    n = pl.nx
-    run = setup.run
-    w.held[:] = holds
-    A = jac(t, s_op, np.arange(n), sh, run, w)
-    nch = setup.nch
-    B = np.empty((n, nch))
-    from .engines import _plant_rhs
-
-    for c in range(nch):
-        B[:, c] = _central(lambda hh: _plant_rhs(setup, sh, t, s_op, hh)[:n], holds, c)
-    C = np.zeros((nch, n))
-    u0 = np.zeros(pl.nu)
-    rows = [ch.output for ch in sc.channels]
-    for j in range(n):
-        C[:, j] = _central(lambda x: pl.h(t, x, u0, run.p)[rows], s_op, j)
-    return A, B, C
 
 
 def _continuous_matrix(setup, plant):

@@ -146,3 +146,29 @@ def test_loop_rhs_equals_independent_numpy_rhs(scheme, kw):
         want[off[1] : off[2]] = l2.A @ x2 + l2.B @ [e2, u2]
         want[off[2] :] = e1 * e1, e2 * e2
         np.testing.assert_allclose(ds, want, rtol=1e-12, atol=1e-9)
+
+
+def test_batch_results_do_not_depend_on_batch_size_chunks_or_threads():
+    # issue 14: a Monte Carlo's rows are the same bits whatever the batch layout: all 12 runs
+    # in one kernel call on 1 or 2 threads, in chunks of 5, or each run alone
+    import numba
+
+    base = Scenario(T=7.0).to_scenario()
+    nominal = dict(zip(base.plant.param_names, base.plant_params(), strict=True))
+    pts = monte_carlo_points(("roeso_adrc", "dob_adrc"), [1.0], 6, 5, 0.1, ["m2", "k"], nominal)
+
+    def key(results):
+        return [(r.status, r.n_rhs, r.final_state.tobytes()) for r in results]
+
+    threads = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        one_thread = key(_fast_batch(base, pts, None, None))
+    finally:
+        numba.set_num_threads(threads)
+    whole = key(_fast_batch(base, pts, None, None))
+    chunks = [
+        x for i in range(0, len(pts), 5) for x in key(_fast_batch(base, pts[i : i + 5], None, None))
+    ]
+    alone = [x for p in pts for x in key(_fast_batch(base, [p], None, None))]
+    assert len(whole) == 12 and whole == one_thread == chunks == alone
