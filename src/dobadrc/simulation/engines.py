@@ -182,20 +182,6 @@ def _rhs_callable(setup):
     return rhs, counter, w
 
 
-def _plant_rhs(setup, sh, t, s, held):
-    """The loop RHS at ``(t, s)`` with the sampled inputs ``held`` (for linearisation)."""
-    ks = setup.scenario.plant.kernels()
-    w = make_work(sh, setup.run.ns)
-    w.held[:] = held
-    ds = np.empty(s.size)
-    if ks is not None:
-        loop_rhs_arrays(t, s, ds, ks[0], ks[1], sh, setup.run, w)
-    else:
-        pl = setup.scenario.plant
-        loop_rhs_py(t, s, ds, pl.f_into, pl.h_into, make_view_py(sh, setup.run, w))
-    return ds
-
-
 def plant_matrices_callable(setup):
     """``(t, s, held, shared, run, w) -> (A, B, C)`` of the setup's plant (compiled or Python;
     :func:`~dobadrc.simulation.loop_rhs.plant_matrices`)."""

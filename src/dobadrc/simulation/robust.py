@@ -6,10 +6,10 @@ linearised at its operating point (:func:`~dobadrc.simulation.stability.spectral
 continuous or sampled).  From ``s = 1`` (which must be stable) the scale is stepped
 geometrically outward (ratio ``1 + step``, default 0.5 %) until the loop is unstable or the
 bound (``1e-3`` / ``1e3``) is reached, and the crossing is bisected to ``rtol`` (1e-10).  A
-window of instability narrower than one step can be missed, and the ends are only as sharp as
-the finite-difference Jacobian (on the crane its abscissa is noisy at 1e-4 to 1e-3 1/s: the
-ends are within ~1e-5 relative where the abscissa crosses fast, as for L1, and ~1e-3 where
-it crosses slowly, as for the y2 loop's own gain); on the nominal chain
+window of instability narrower than one step can be missed, and the ends are as sharp as the
+plant's central-difference Jacobian (the controllers enter with their exact matrices; on the
+crane the beta-scale ends agree with the loop margins of
+:func:`~dobadrc.analysis.plant_loops.plant_loop_margins` to 7e-12); on the nominal chain
 :func:`dobadrc.analysis.beta_interval` is exact.  A scale at which the operating point does
 not exist counts as unstable.  These are local (small-signal) intervals: a large transient
 can leave the region of attraction earlier, which only a simulated sweep shows
