@@ -29,10 +29,7 @@ def _import_quietly():
     """Import the command line with Ctrl-C still held back, then restore Python's handler.
     Returns ``main`` and whether Ctrl-C came."""
     try:
-        # figures go to files: Agg, chosen by name so that commands that draw nothing do not
-        # import matplotlib (0.44 s of every start)
-        os.environ["MPLBACKEND"] = "Agg"
-        from .cli.main import main
+        from .cli.main import main  # which selects matplotlib's Agg backend
     finally:
         if not _IGNORED:
             signal.signal(signal.SIGINT, signal.default_int_handler)

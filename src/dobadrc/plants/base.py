@@ -393,16 +393,17 @@ def _compile_functions(f, h, nx, nu, npar, ny):
 
     out = []
     for fn, n in ((f, nx), (h, ny)):
-        py = fn.py_func if isinstance(fn, numba.core.dispatcher.Dispatcher) else fn
+        is_disp = isinstance(fn, numba.core.dispatcher.Dispatcher)
+        py = fn.py_func if is_disp else fn
         try:
             src = inspect.getsource(py)
         except (OSError, TypeError):  # no source file (typed at a prompt): the bytecode
-            src = repr(getattr(py, "__code__", fn))
+            code = getattr(py, "__code__", None)  # (a code object's repr holds its address)
+            src = code.co_code.hex() + repr(code.co_names) if code is not None else repr(fn)
         key = hashlib.sha256(src.encode()).hexdigest()
         # a dispatcher made here gets a uuid that is the same in every process, so that the
         # adapter closing over it hits numba's disk cache (dobadrc._numba); a dispatcher the
         # user made keeps its own (random) one: its adapter compiles once per process
-        is_disp = isinstance(fn, numba.core.dispatcher.Dispatcher)
         jf = fn if is_disp else stable_njit(extra=key, cache=True)(fn)
         out.append(_adapter(jf, nx, nu, npar, n, key))
     return tuple(out)
