@@ -123,11 +123,17 @@ def _sigint_ignored():
 
 
 def _interpreter_start_up(err: str) -> bool:
-    """An interrupt inside CPython's own start-up (site, runpy), before any dobadrc code:
-    "Could not import runpy module" or "init_import_site", a traceback without a dobadrc
-    frame.  No program can handle those (dobadrc._entry holds Ctrl-C back from its first
-    statement on)."""
-    return "Traceback" in err and "dobadrc" not in err
+    """An interrupt inside CPython's own start-up (site, runpy, its standard streams), before
+    any dobadrc code: "Could not import runpy module" or "init_import_site", a traceback
+    without a frame in a dobadrc file (runpy's search for ``dobadrc.__main__`` may name the
+    package's folder in a ``KeyError``), or "Fatal Python error: init_sys_streams ...
+    KeyboardInterrupt" (both seen under a loaded suite).  No program can handle those
+    (dobadrc._entry holds Ctrl-C back from its first statement on)."""
+    import re
+
+    fatal = "Fatal Python error" in err and "KeyboardInterrupt" in err
+    own_frame = re.search(r'File "[^"]*dobadrc[/\\][^"]*\.py"', err)
+    return ("Traceback" in err or fatal) and own_frame is None
 
 
 @pytest.mark.parametrize("delay", [0.025, 0.05, 0.3, 0.55, 0.8, 2.0])
