@@ -7,6 +7,14 @@ axis in :class:`Batch`.  State layout of a run::
 
     s = [ plant x (nx) | controller of channel 0 | ... | channel nch-1 | ISE_0 .. ISE_nch-1 ]
           off[c] .. off[c+1] is channel c's controller; off[nch] + c is its ISE (eq 34)
+
+The controllers' state matrices are kept twice: dense (``cA``, for the linearisation and the
+Python side) and as compressed rows (``aN``, ``aJ``, ``aV``: per row ``i`` of channel ``c``
+the ``aN[c, i]`` nonzero entries, columns ``aJ[c, i, :aN]`` ascending, values ``aV``) for
+the right-hand side.  The realisations the designs produce are sparse (companion blocks: 15
+of the 64 entries of the crane's DOB+ADRC are nonzero), and the dense product spent ~190 ns
+of a ~360 ns evaluation adding zeros.  Skipping a zero entry leaves every sum the same to the
+last bit for finite states (``acc + 0.0 * s_j == acc``, the order of the other terms kept).
 """
 
 from __future__ import annotations
@@ -20,14 +28,14 @@ import numpy as np
 from ..design.direct import discretize_controller
 from .budget import check_run
 
-__all__ = ["Batch", "Run", "RunSetup", "Shared", "build", "stack"]
+__all__ = ["Batch", "Run", "RunSetup", "Shared", "build", "compressed_rows", "stack"]
 
 Shared = namedtuple(
     "Shared",
     "ch_out ch_in ch_order ref_kind ref_par ref_c0 ref_n0 ref_cn ref_nn ref_tab "
     "d_kind d_in d_par d_tab tables bounds nx nu ny sampled Ts lim_lo lim_hi rate delay obs_cmd",
 )
-Run = namedtuple("Run", "p x0 off ns cA cBe cBu cC cD ff dPhi dGam dC dD")
+Run = namedtuple("Run", "p x0 off ns cA cBe cBu cC cD ff dPhi dGam dC dD aN aJ aV")
 Batch = Run  # same fields, each with a leading batch axis
 
 
@@ -142,6 +150,22 @@ def _discretized(controller, Ts, ch, k):
         raise ValueError(f"channel {ch.name or k}: {exc}") from None
 
 
+def compressed_rows(cA):
+    """``(aN, aJ, aV)``: the nonzero entries of each row of ``cA`` (shape ``(nch, m, m)``),
+    columns ascending, padded with zeros (see the module docstring)."""
+    nch, m = cA.shape[0], cA.shape[1]
+    aN = np.zeros((nch, m), np.int64)
+    aJ = np.zeros((nch, m, m), np.int64)
+    aV = np.zeros((nch, m, m))
+    for c in range(nch):
+        for i in range(m):
+            (cols,) = np.nonzero(cA[c, i])
+            aN[c, i] = cols.size
+            aJ[c, i, : cols.size] = cols
+            aV[c, i, : cols.size] = cA[c, i, cols]
+    return aN, aJ, aV
+
+
 def build(sc) -> RunSetup:
     """Design every channel's controller and pack the scenario for the engines."""
     sh, breaks = _shared(sc)
@@ -199,6 +223,7 @@ def build(sc) -> RunSetup:
         dGam,
         dC,
         dD,
+        *compressed_rows(cA),
     )
     dt = sc.solver.output_dt
     T = float(sc.t_final)
@@ -235,4 +260,7 @@ def stack(runs) -> Batch:
         np.stack([pad(r.dGam, (nch, m, 2)) for r in runs]),
         np.stack([pad(r.dC, (nch, m)) for r in runs]),
         np.stack([r.dD for r in runs]),
+        np.stack([pad(r.aN, (nch, m)).astype(np.int64) for r in runs]),
+        np.stack([pad(r.aJ, (nch, m, m)).astype(np.int64) for r in runs]),
+        np.stack([pad(r.aV, (nch, m, m)) for r in runs]),
     )

@@ -305,7 +305,8 @@ def integrate(f, hf, sh, run, t_breaks, t_out, tol, max_steps, out, holds):
 @_jit
 def _member(B, b):
     return Run(B.p[b], B.x0[b], B.off[b], B.ns[b], B.cA[b], B.cBe[b], B.cBu[b], B.cC[b],
-               B.cD[b], B.ff[b], B.dPhi[b], B.dGam[b], B.dC[b], B.dD[b])  # fmt: skip
+               B.cD[b], B.ff[b], B.dPhi[b], B.dGam[b], B.dC[b], B.dD[b], B.aN[b], B.aJ[b],
+               B.aV[b])  # fmt: skip
 
 
 @stable_njit(cache=True, parallel=True, error_model="numpy")

@@ -17,6 +17,8 @@ One evaluation at ``(t, s)``::
                     u[in_c] += ff_c r^(n) + u_c
     per disturbance: u[in_d] += d(t)
     dx = f(t, x, u, p);  x_c' = A_c x_c + b_e e_c + b_u u_c;  ISE_c' = e_c^2
+
+``A_c x_c`` runs over the nonzero entries only (:func:`~dobadrc.simulation.arrays.compressed_rows`).
 """
 
 from __future__ import annotations
@@ -57,7 +59,7 @@ Work = namedtuple("Work", "u y e v held xnext pending")
 View = namedtuple(
     "View",
     "nch nd nu sampled m ncol ch_out ch_in ch_order ref_kind ref_par ref_c0 ref_n0 ref_cn "
-    "ref_nn ref_tab d_kind d_in d_par d_tab tables p off ff cA cBe cBu cC cD u y e v held "
+    "ref_nn ref_tab d_kind d_in d_par d_tab tables p off ff aN aJ aV cBe cBu cC cD u y e v held "
     "nx bounds spec",
 )
 
@@ -85,7 +87,8 @@ def _make_view(sh, run, w):
         as_pointer(sh.ref_n0), as_pointer(sh.ref_cn), as_pointer(sh.ref_nn),
         as_pointer(sh.ref_tab), as_pointer(sh.d_kind), as_pointer(sh.d_in),
         as_pointer(sh.d_par), as_pointer(sh.d_tab), as_pointer(sh.tables),
-        as_pointer(run.p), as_pointer(run.off), as_pointer(run.ff), as_pointer(run.cA),
+        as_pointer(run.p), as_pointer(run.off), as_pointer(run.ff), as_pointer(run.aN),
+        as_pointer(run.aJ), as_pointer(run.aV),
         as_pointer(run.cBe), as_pointer(run.cBu), as_pointer(run.cC), as_pointer(run.cD),
         as_pointer(w.u), as_pointer(w.y), as_pointer(w.e), as_pointer(w.v), as_pointer(w.held),
         sh.bounds.size, as_pointer(sh.bounds), _any_spec(sh.d_kind),
@@ -156,10 +159,11 @@ def _make_loop_rhs(ref, dist, spec):
                     ds[o + i] = 0.0
             else:
                 e, uc = v.e[c], v.v[c]
-                for i in range(n):
-                    acc = v.cBe[c * m + i] * e + v.cBu[c * m + i] * uc
-                    for j in range(n):
-                        acc += v.cA[(c * m + i) * m + j] * s[o + j]
+                for i in range(n):  # the row's nonzero entries only (arrays.compressed_rows)
+                    r = c * m + i
+                    acc = v.cBe[r] * e + v.cBu[r] * uc
+                    for k in range(v.aN[r]):
+                        acc += v.aV[r * m + k] * s[o + v.aJ[r * m + k]]
                     ds[o + i] = acc
             ds[v.off[nch] + c] = v.e[c] * v.e[c]
 
