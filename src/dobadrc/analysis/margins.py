@@ -181,13 +181,13 @@ def _grid(L: LoopGain, points=20000) -> np.ndarray:
 
 def _roots(f, w):
     """Roots of ``f`` on the grid ``w``: sign changes refined by Brent's method."""
-    from scipy import optimize  # lazily: scipy.optimize costs 0.3 s of every command's start
+    from .._roots import brentq
 
     v = f(w)
     out = []
     for i in np.nonzero(np.sign(v[:-1]) * np.sign(v[1:]) < 0)[0]:
-        out.append(optimize.brentq(lambda x: float(f(np.array([x]))[0]), w[i], w[i + 1],
-                                   xtol=1e-15, rtol=1e-15))  # fmt: skip
+        out.append(brentq(lambda x: float(f(np.array([x]))[0]), w[i], w[i + 1],
+                          xtol=1e-15, rtol=1e-15))  # fmt: skip
     return np.array(out)
 
 

@@ -29,7 +29,6 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import LinAlgWarning
 
 from .._validation import check_positive
 from .linear import LinearSystem
@@ -137,6 +136,8 @@ def discretize(
                 raise ValueError(f"prewarp frequency must satisfy w0*Ts < pi (got {w0 * Ts:.3g})")
             T_eff = 2.0 * math.tan(w0 * Ts / 2.0) / w0
         m = "zoh" if method == "zoh" else "bilinear"
+        from scipy.linalg import LinAlgWarning  # lazily: scipy.linalg costs 0.3 s
+
         try:
             with np.errstate(over="raise", invalid="raise"), warnings.catch_warnings():
                 warnings.simplefilter("error", LinAlgWarning)  # tustin's solve, near singular

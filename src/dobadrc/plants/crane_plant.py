@@ -184,7 +184,7 @@ def _equilibrium(p, y_target, motors, th2_hint):
     """The rest state with flat outputs ``y_target``: the unactuated link balances
     (``th1 = th2 - m2 g lc2 sin(th2)/k``), ``r1 . q = y1``, ``r3 . q = y2`` (root nearest the
     nominal rest pose); inputs are the holding inputs."""
-    from scipy.optimize import brentq
+    from .._roots import brentq  # scipy's algorithm, without importing scipy.optimize
 
     r1, r3 = p[_R : _R + 3], p[_R + 3 : _R + 6]
     y1f, y2f = float(y_target[0]), float(y_target[1])

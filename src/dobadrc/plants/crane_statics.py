@@ -128,7 +128,7 @@ def rest_pose(params: CraneParams, X: float, Y: float, x_ref: float = 0.0) -> np
     ValueError
         If no balanced pose reaches ``Y`` (out of reach), or inputs are not finite.
     """
-    from scipy.optimize import brentq
+    from .._roots import brentq  # scipy's algorithm, without importing scipy.optimize
 
     if not (math.isfinite(X) and math.isfinite(Y)):
         raise ValueError(f"target (X, Y) must be finite (got {X!r}, {Y!r})")
