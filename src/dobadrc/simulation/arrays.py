@@ -153,16 +153,13 @@ def _discretized(controller, Ts, ch, k):
 def compressed_rows(cA):
     """``(aN, aJ, aV)``: the nonzero entries of each row of ``cA`` (shape ``(nch, m, m)``),
     columns ascending, padded with zeros (see the module docstring)."""
-    nch, m = cA.shape[0], cA.shape[1]
-    aN = np.zeros((nch, m), np.int64)
-    aJ = np.zeros((nch, m, m), np.int64)
-    aV = np.zeros((nch, m, m))
-    for c in range(nch):
-        for i in range(m):
-            (cols,) = np.nonzero(cA[c, i])
-            aN[c, i] = cols.size
-            aJ[c, i, : cols.size] = cols
-            aV[c, i, : cols.size] = cA[c, i, cols]
+    nz = cA != 0.0  # -0.0 is a zero
+    aN = nz.sum(axis=-1).astype(np.int64)
+    # a stable sort of "is zero" puts each row's nonzero columns first, ascending
+    aJ = np.argsort(~nz, axis=-1, kind="stable").astype(np.int64)
+    keep = np.arange(cA.shape[-1]) < aN[..., None]
+    aJ = np.where(keep, aJ, 0)
+    aV = np.where(keep, np.take_along_axis(cA, aJ, axis=-1), 0.0)
     return aN, aJ, aV
 
 
