@@ -371,3 +371,50 @@ def test_a_cold_engine_cache_is_announced(tmp_path, capsys, monkeypatch):
                   str(tmp_path / "s")]):  # fmt: skip
         assert main(argv) == 0
         assert "compiling the simulation engine (once" in capsys.readouterr().err
+
+
+_SLOW_IMPORT = """
+import os, signal, time
+os.kill(os.getpid(), signal.SIGINT)  # Ctrl-C lands inside this module's initialisation
+time.sleep(0.2)
+DONE = True
+"""
+
+_IMPORTER = """
+import signal, sys, time
+sys.path.insert(0, sys.argv[1])
+if sys.argv[2] == "shield":
+    from dobadrc._entry import shield_imports
+    shield_imports()
+else:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+state = "importing"
+try:
+    import slow_module
+    state = "imported"
+    t = time.time()
+    while time.time() - t < 2.0:
+        time.sleep(0.005)
+    state += ", never interrupted"
+except KeyboardInterrupt:
+    state += ", interrupted"
+print(state, getattr(sys.modules.get("slow_module"), "DONE", False))
+"""
+
+
+@pytest.mark.parametrize("mode", ["shield", "python"])
+def test_ctrl_c_inside_an_import_is_raised_after_it(tmp_path, mode):
+    # the command line's handler (dobadrc._entry.shield_imports) lets an import that Ctrl-C
+    # interrupts finish, then raises the interrupt; Python's own raises it inside the module
+    # (a C extension interrupted so is left half built and aborts the interpreter at exit)
+    import subprocess
+    import sys
+
+    (tmp_path / "slow_module.py").write_text(_SLOW_IMPORT)
+    out = subprocess.run([sys.executable, "-c", _IMPORTER, str(tmp_path), mode],
+                         capture_output=True, text=True, timeout=60,
+                         preexec_fn=_sigint_default)  # fmt: skip
+    if mode == "shield":
+        assert out.stdout.strip() == "imported, interrupted True"
+    else:  # the control: without the shield the interrupt lands in the module
+        assert out.stdout.strip() == "importing, interrupted False"

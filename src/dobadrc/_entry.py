@@ -2,12 +2,22 @@
 (imports included) exits 130 with one line, and a closed pipe (``dobadrc ... | head``) ends
 quietly.
 
-Ctrl-C is held back from the first statement of this module (``_signal``, the interpreter's
-built-in signal module, imports in no time; ``signal`` itself imports ``enum``, long enough
-for an interrupt to land in it) until the command line and matplotlib are loaded: an
-interrupt inside a C extension's initialisation (matplotlib's ft2font) leaves it half built
-and aborts the interpreter at exit.  Only the interpreter's own start-up (before any of
-dobadrc runs) is outside this module's reach.
+An interrupt inside a C extension's initialisation (matplotlib's ft2font, scipy's compiled
+modules) leaves it half built, and the interpreter aborts at exit (``Fatal Python error:
+PyThreadState_Get``, status -6) after the command has reported the interrupt.  So Ctrl-C is
+never raised inside an import:
+
+* from the first statement of this module (``_signal``, the interpreter's built-in signal
+  module, imports in no time; ``signal`` itself imports ``enum``, long enough for an
+  interrupt to land in it) until the command line is loaded, Ctrl-C is only recorded;
+* then, while the command runs, :func:`_on_sigint` raises ``KeyboardInterrupt`` at once
+  unless the interrupted code is inside an import (a frame of ``importlib._bootstrap`` on the
+  stack: the packages a command loads on first use, such as matplotlib, ``scipy.signal`` or
+  ``scipy.optimize``); then it waits, and a timer (``SIGALRM``, every 20 ms) raises it as soon
+  as no import is running.
+
+Only the interpreter's own start-up (before any of dobadrc runs) is outside this module's
+reach.
 """
 
 import _signal
@@ -24,15 +34,54 @@ import os  # noqa: E402 - after the handler, on purpose
 import signal  # noqa: E402
 import sys  # noqa: E402
 
+_RETRY_S = 0.02
+_DEFERRED = []
+
+
+def _in_import(frame) -> bool:
+    """Whether ``frame`` runs inside an import (importlib's frames are on its stack)."""
+    while frame is not None:
+        if frame.f_code.co_filename.startswith("<frozen importlib"):
+            return True
+        frame = frame.f_back
+    return False
+
+
+def _on_sigint(signum, frame):
+    """Ctrl-C while a command runs: ``KeyboardInterrupt`` now, or once the import running at
+    this moment has finished (see the module docstring)."""
+    if not _in_import(frame):
+        raise KeyboardInterrupt
+    if not _DEFERRED:
+        _DEFERRED.append(signum)
+        signal.setitimer(signal.ITIMER_REAL, _RETRY_S)
+
+
+def _on_alarm(signum, frame):
+    """The timer of a deferred Ctrl-C: raise it outside imports, else look again later."""
+    if not _DEFERRED:
+        return
+    if _in_import(frame):
+        signal.setitimer(signal.ITIMER_REAL, _RETRY_S)
+        return
+    _DEFERRED.clear()
+    raise KeyboardInterrupt
+
+
+def shield_imports() -> None:
+    """Install the handlers that keep Ctrl-C out of imports (main thread only)."""
+    signal.signal(signal.SIGALRM, _on_alarm)
+    signal.signal(signal.SIGINT, _on_sigint)
+
 
 def _import_quietly():
-    """Import the command line with Ctrl-C still held back, then restore Python's handler.
-    Returns ``main`` and whether Ctrl-C came."""
+    """Import the command line with Ctrl-C still held back, then install the handlers that
+    keep it out of later imports.  Returns ``main`` and whether Ctrl-C came."""
     try:
         from .cli.main import main  # which selects matplotlib's Agg backend
     finally:
         if not _IGNORED:
-            signal.signal(signal.SIGINT, signal.default_int_handler)
+            shield_imports()
     return main, bool(_PENDING)
 
 
@@ -43,6 +92,8 @@ def run() -> None:
         if interrupted:
             raise KeyboardInterrupt
         code = main()
+        if _DEFERRED:  # Ctrl-C came during an import at the very end: it still counts
+            raise KeyboardInterrupt
         sys.stdout.flush()
     except KeyboardInterrupt:
         print("dobadrc: interrupted", file=sys.stderr)
@@ -52,4 +103,8 @@ def run() -> None:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         code = 141
+    finally:
+        if not _IGNORED:
+            signal.setitimer(signal.ITIMER_REAL, 0.0)  # no deferred Ctrl-C at exit
+            _DEFERRED.clear()
     sys.exit(code)
