@@ -418,3 +418,61 @@ def test_ctrl_c_inside_an_import_is_raised_after_it(tmp_path, mode):
         assert out.stdout.strip() == "imported, interrupted True"
     else:  # the control: without the shield the interrupt lands in the module
         assert out.stdout.strip() == "importing, interrupted False"
+
+
+_CALLBACK = """
+import ctypes, os, signal, time
+
+@ctypes.CFUNCTYPE(None)
+def notify():  # as llvmlite's object-cache callback, called from C while numba loads code
+    os.kill(os.getpid(), signal.SIGINT)
+    time.sleep(0.05)
+"""
+
+_CALLER = """
+import ctypes, signal, sys, time
+sys.path.insert(0, sys.argv[1])
+if sys.argv[2] == "shield":
+    from dobadrc._entry import shield_imports
+    shield_imports()
+else:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+from llvmlite_like.llvmlite import cb
+state = "calling"
+try:
+    ctypes.CFUNCTYPE(None)(ctypes.cast(cb.notify, ctypes.c_void_p).value)()
+    state = "returned"
+    t = time.time()
+    while time.time() - t < 2.0:
+        time.sleep(0.005)
+    state += ", never interrupted"
+except KeyboardInterrupt:
+    state += ", interrupted"
+print(state)
+"""
+
+
+@pytest.mark.parametrize("mode", ["shield", "python"])
+def test_ctrl_c_inside_a_ctypes_callback_of_llvmlite_is_not_lost(tmp_path, mode):
+    # a KeyboardInterrupt raised inside a ctypes callback is printed and dropped by ctypes;
+    # the command line's handler waits until the callback has returned (a CI run lost a
+    # Ctrl-C so and finished with status 0); the path stands in for llvmlite's own
+    import subprocess
+    import sys
+
+    pkg = tmp_path / "llvmlite_like" / "llvmlite"
+    pkg.mkdir(parents=True)
+    (tmp_path / "llvmlite_like" / "__init__.py").write_text("")
+    (pkg / "__init__.py").write_text("")
+    (pkg / "cb.py").write_text(_CALLBACK)
+    caller = _CALLER.replace(
+        "from llvmlite_like import cb", "from llvmlite_like.llvmlite import cb"
+    )
+    out = subprocess.run([sys.executable, "-c", caller, str(tmp_path), mode],
+                         capture_output=True, text=True, timeout=60,
+                         preexec_fn=_sigint_default)  # fmt: skip
+    if mode == "shield":
+        assert out.stdout.strip() == "returned, interrupted"
+    else:  # the control: Python's handler raises inside the callback, and ctypes drops it
+        assert out.stdout.strip() == "returned, never interrupted"
+        assert "Exception ignored on calling ctypes callback" in out.stderr

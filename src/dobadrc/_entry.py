@@ -13,8 +13,8 @@ never raised inside an import:
 * then, while the command runs, :func:`_on_sigint` raises ``KeyboardInterrupt`` at once
   unless the interrupted code is inside an import (a frame of ``importlib._bootstrap`` on the
   stack: the packages a command loads on first use, such as matplotlib, ``scipy.signal`` or
-  ``scipy.optimize``); then it waits, and a timer (``SIGALRM``, every 20 ms) raises it as soon
-  as no import is running.
+  ``scipy.optimize``) or in llvmlite's ctypes callbacks (where it would be swallowed); then
+  it waits, and a timer (``SIGALRM``, every 20 ms) raises it as soon as neither holds.
 
 Only the interpreter's own start-up (before any of dobadrc runs) is outside this module's
 reach.
@@ -39,7 +39,12 @@ _DEFERRED = []
 
 
 def _in_import(frame) -> bool:
-    """Whether ``frame`` runs inside an import (importlib's frames are on its stack)."""
+    """Whether an interrupt raised in ``frame`` could be lost or do harm: inside an import
+    (importlib's frames on its stack), or in llvmlite's Python code, which numba's code
+    loading calls back from C through ctypes (a ``KeyboardInterrupt`` raised there is
+    printed as "Exception ignored on calling ctypes callback function" and lost: seen in CI)."""
+    if frame is not None and f"{os.sep}llvmlite{os.sep}" in frame.f_code.co_filename:
+        return True
     while frame is not None:
         if frame.f_code.co_filename.startswith("<frozen importlib"):
             return True
