@@ -427,6 +427,9 @@ import ctypes, os, signal, time
 def notify():  # as llvmlite's object-cache callback, called from C while numba loads code
     os.kill(os.getpid(), signal.SIGINT)
     time.sleep(0.05)
+
+def call(hook):  # as an llvmlite binding calling C, which calls back numba's buffer hook
+    ctypes.CFUNCTYPE(None)(ctypes.cast(hook, ctypes.c_void_p).value)()
 """
 
 _CALLER = """
@@ -438,9 +441,19 @@ if sys.argv[2] == "shield":
 else:
     signal.signal(signal.SIGINT, signal.default_int_handler)
 from llvmlite_like.llvmlite import cb
+
+@ctypes.CFUNCTYPE(None)
+def hook():  # a callback outside llvmlite, called from C by llvmlite
+    import os
+    os.kill(os.getpid(), signal.SIGINT)
+    time.sleep(0.05)
+
 state = "calling"
 try:
-    ctypes.CFUNCTYPE(None)(ctypes.cast(cb.notify, ctypes.c_void_p).value)()
+    if sys.argv[3] == "own":
+        ctypes.CFUNCTYPE(None)(ctypes.cast(cb.notify, ctypes.c_void_p).value)()
+    else:
+        cb.call(hook)
     state = "returned"
     t = time.time()
     while time.time() - t < 2.0:
@@ -452,11 +465,14 @@ print(state)
 """
 
 
+@pytest.mark.parametrize("where", ["own", "hook"])
 @pytest.mark.parametrize("mode", ["shield", "python"])
-def test_ctrl_c_inside_a_ctypes_callback_of_llvmlite_is_not_lost(tmp_path, mode):
+def test_ctrl_c_inside_a_ctypes_callback_of_llvmlite_is_not_lost(tmp_path, mode, where):
     # a KeyboardInterrupt raised inside a ctypes callback is printed and dropped by ctypes;
     # the command line's handler waits until the callback has returned (a CI run lost a
-    # Ctrl-C so and finished with status 0); the path stands in for llvmlite's own
+    # Ctrl-C so and finished with status 0). "own": llvmlite's own callback (its object
+    # cache); "hook": a callback elsewhere that an llvmlite call runs from C (numba's buffer
+    # hook, also seen); the folder named llvmlite stands in for llvmlite
     import subprocess
     import sys
 
@@ -465,10 +481,7 @@ def test_ctrl_c_inside_a_ctypes_callback_of_llvmlite_is_not_lost(tmp_path, mode)
     (tmp_path / "llvmlite_like" / "__init__.py").write_text("")
     (pkg / "__init__.py").write_text("")
     (pkg / "cb.py").write_text(_CALLBACK)
-    caller = _CALLER.replace(
-        "from llvmlite_like import cb", "from llvmlite_like.llvmlite import cb"
-    )
-    out = subprocess.run([sys.executable, "-c", caller, str(tmp_path), mode],
+    out = subprocess.run([sys.executable, "-c", _CALLER, str(tmp_path), mode, where],
                          capture_output=True, text=True, timeout=60,
                          preexec_fn=_sigint_default)  # fmt: skip
     if mode == "shield":

@@ -40,10 +40,12 @@ _DEFERRED = []
 
 def _in_import(frame) -> bool:
     """Whether an interrupt raised in ``frame`` could be lost or do harm: inside an import
-    (importlib's frames on its stack), or in llvmlite's Python code, which numba's code
-    loading calls back from C through ctypes (a ``KeyboardInterrupt`` raised there is
-    printed as "Exception ignored on calling ctypes callback function" and lost: seen in CI)."""
-    if frame is not None and f"{os.sep}llvmlite{os.sep}" in frame.f_code.co_filename:
+    (importlib's frames on its stack), or in a callback that llvmlite calls from C through
+    ctypes while numba loads code (the callback itself or the llvmlite call below it: its own
+    object-cache hook, numba's buffer hook); a ``KeyboardInterrupt`` raised there is printed
+    as "Exception ignored on calling ctypes callback function" and lost (seen in CI)."""
+    near = (frame, frame.f_back if frame is not None else None)
+    if any(f is not None and f"{os.sep}llvmlite{os.sep}" in f.f_code.co_filename for f in near):
         return True
     while frame is not None:
         if frame.f_code.co_filename.startswith("<frozen importlib"):
