@@ -105,3 +105,23 @@ def test_errors(argv, capsys, tmp_path, monkeypatch):
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
     assert not list(tmp_path.iterdir())  # refused before anything is written
+
+
+def test_an_interrupted_sweep_ends_its_progress_line(tmp_path, capsys):
+    # Ctrl-C after the first chunk: the half-drawn bar ends with a newline, so that the
+    # command's "dobadrc: interrupted" starts its own line (it was appended to the bar)
+    from dobadrc.experiments.crane import CraneScenario
+    from dobadrc.experiments.crane.reproduce import crane_sweep
+    from dobadrc.simulation import grid_points
+
+    class Interrupted:
+        def map(self, job, chunks):
+            yield 0, job.run(chunks[0])
+            raise KeyboardInterrupt
+
+    pts = grid_points(["roeso_adrc"], [0.9, 1.0, 1.1, 1.2])
+    with pytest.raises(KeyboardInterrupt):
+        crane_sweep(CraneScenario(), pts, chunk=2, executor=Interrupted(),
+                    csv_path=str(tmp_path / "s.csv"))  # fmt: skip
+    err = capsys.readouterr().err
+    assert "2/4" in err and err.endswith("\n") and "4/4" not in err

@@ -142,6 +142,13 @@ class Progress:
             sys.stderr.write("\n")
         sys.stderr.flush()
 
+    def close(self) -> None:
+        """End a bar left half drawn (an interrupted or failed sweep), so that what is
+        printed next starts on its own line."""
+        if self.enabled and 0 < self.done < self.total:
+            sys.stderr.write("\n")
+            sys.stderr.flush()
+
 
 def _row(point: SweepPoint, res, param_names, extra) -> dict:
     row = {"scheme": point.scheme or "", "beta_scale": point.beta_scale}
@@ -329,7 +336,7 @@ def run_sweep(
     skipped = len(points) - len(todo)
     label = f"sweep ({engine}" + (f"; {skipped} runs already stored)" if skipped else ")")
     bar = Progress(len(todo), label, progress)
-    with open(tmp, "w") if tmp else contextlib.nullcontext() as fh:
+    with contextlib.closing(bar), open(tmp, "w") if tmp else contextlib.nullcontext() as fh:
         if fh:
             fh.write(",".join(columns) + "\n")
         chunks = [[points[i] for i in part] for part in parts]
