@@ -380,26 +380,38 @@ time.sleep(0.2)
 DONE = True
 """
 
-_IMPORTER = """
-import signal, sys, time
+#: the child scripts' start: the command line's handler ("shield") or Python's own
+_PROLOGUE = """
+import ctypes, signal, sys, time
 sys.path.insert(0, sys.argv[1])
 if sys.argv[2] == "shield":
     from dobadrc._entry import shield_imports
     shield_imports()
 else:
     signal.signal(signal.SIGINT, signal.default_int_handler)
-state = "importing"
-try:
-    import slow_module
-    state = "imported"
+"""
+#: ... and their end: two seconds in which a pending interrupt must arrive
+_AWAIT = """
     t = time.time()
     while time.time() - t < 2.0:
         time.sleep(0.005)
     state += ", never interrupted"
 except KeyboardInterrupt:
     state += ", interrupted"
-print(state, getattr(sys.modules.get("slow_module"), "DONE", False))
 """
+
+_IMPORTER = (
+    _PROLOGUE
+    + """
+state = "importing"
+try:
+    import slow_module
+    state = "imported"
+"""
+    + _AWAIT
+    + """print(state, getattr(sys.modules.get("slow_module"), "DONE", False))
+"""
+)
 
 
 @pytest.mark.parametrize("mode", ["shield", "python"])
@@ -432,14 +444,9 @@ def call(hook):  # as an llvmlite binding calling C, which calls back numba's bu
     ctypes.CFUNCTYPE(None)(ctypes.cast(hook, ctypes.c_void_p).value)()
 """
 
-_CALLER = """
-import ctypes, signal, sys, time
-sys.path.insert(0, sys.argv[1])
-if sys.argv[2] == "shield":
-    from dobadrc._entry import shield_imports
-    shield_imports()
-else:
-    signal.signal(signal.SIGINT, signal.default_int_handler)
+_CALLER = (
+    _PROLOGUE
+    + """
 from llvmlite_like.llvmlite import cb
 
 @ctypes.CFUNCTYPE(None)
@@ -455,14 +462,11 @@ try:
     else:
         cb.call(hook)
     state = "returned"
-    t = time.time()
-    while time.time() - t < 2.0:
-        time.sleep(0.005)
-    state += ", never interrupted"
-except KeyboardInterrupt:
-    state += ", interrupted"
-print(state)
 """
+    + _AWAIT
+    + """print(state)
+"""
+)
 
 
 @pytest.mark.parametrize("where", ["own", "hook"])
