@@ -26,7 +26,8 @@ def _scipy(f, a, b, **kw):
     st.lists(finite, min_size=1, max_size=5),
     st.floats(0.1, 5.0),
     st.floats(-3.0, 3.0),
-    st.sampled_from([(2e-12, 8.881784197001252e-16), (1e-15, 1e-15), (1e-6, 1e-10)]),
+    # scipy's defaults (xtol 2e-12, rtol 4 eps), those of the crane and margins, a loose pair
+    st.sampled_from([(2e-12, 4 * np.finfo(float).eps), (1e-15, 1e-15), (1e-6, 1e-10)]),
 )
 def test_same_root_iterations_and_calls_as_scipy(roots, k, shift, tols):
     # a polynomial with real roots times a positive factor, and a transcendental term

@@ -38,7 +38,7 @@ _RETRY_S = 0.02
 _DEFERRED = []
 
 
-def _in_import(frame) -> bool:
+def _unsafe_to_raise(frame) -> bool:
     """Whether an interrupt raised in ``frame`` could be lost or do harm: inside an import
     (importlib's frames on its stack), or in a callback that llvmlite calls from C through
     ctypes while numba loads code (the callback itself or the llvmlite call below it: its own
@@ -57,7 +57,7 @@ def _in_import(frame) -> bool:
 def _on_sigint(signum, frame):
     """Ctrl-C while a command runs: ``KeyboardInterrupt`` now, or once the import running at
     this moment has finished (see the module docstring)."""
-    if not _in_import(frame):
+    if not _unsafe_to_raise(frame):
         raise KeyboardInterrupt
     if not _DEFERRED:
         _DEFERRED.append(signum)
@@ -68,7 +68,7 @@ def _on_alarm(signum, frame):
     """The timer of a deferred Ctrl-C: raise it outside imports, else look again later."""
     if not _DEFERRED:
         return
-    if _in_import(frame):
+    if _unsafe_to_raise(frame):
         signal.setitimer(signal.ITIMER_REAL, _RETRY_S)
         return
     _DEFERRED.clear()

@@ -71,6 +71,7 @@ def test_stacking_pads_the_compressed_rows_of_smaller_members():
     b = build(CraneScenario().to_scenario("dob_adrc")).run
     B = stack([a, b])
     assert B.aJ.dtype == B.aN.dtype == np.int64
+    # 2 members x 2 channels x the larger realisation: DOB+ADRC's second channel, 8 states
     assert B.aV.shape == B.cA.shape == (2, 2, 8, 8)
     assert np.array_equal(B.aN[0, :, :4], a.aN) and not B.aN[0, :, 4:].any()
     for got, want in zip((B.aN[1], B.aJ[1], B.aV[1]), compressed_rows(b.cA), strict=True):

@@ -11,10 +11,11 @@ axis in :class:`Batch`.  State layout of a run::
 The controllers' state matrices are kept twice: dense (``cA``, for the linearisation and the
 Python side) and as compressed rows (``aN``, ``aJ``, ``aV``: per row ``i`` of channel ``c``
 the ``aN[c, i]`` nonzero entries, columns ``aJ[c, i, :aN]`` ascending, values ``aV``) for
-the right-hand side.  The realisations the designs produce are sparse (companion blocks: 15
-of the 64 entries of the crane's DOB+ADRC are nonzero), and the dense product spent ~190 ns
-of a ~360 ns evaluation adding zeros.  Skipping a zero entry leaves every sum the same to the
-last bit for finite states (``acc + 0.0 * s_j == acc``, the order of the other terms kept).
+the right-hand side.  The realisations the designs produce are sparse (companion blocks: 22
+of the 80 entries of the crane's DOB+ADRC controllers are nonzero), and the dense product
+added the zeros (the loop RHS 433 -> 389 ns per call, measured side by side).  Skipping a zero
+entry leaves every sum the same to the last bit for finite states (``acc + 0.0 * s_j ==
+acc``, the order of the other terms kept).
 """
 
 from __future__ import annotations
@@ -237,7 +238,7 @@ def stack(runs) -> Batch:
     ns = max(r.ns for r in runs)
 
     def pad(a, shape):
-        out = np.zeros(shape)
+        out = np.zeros(shape, a.dtype)
         out[tuple(slice(0, k) for k in a.shape)] = a
         return out
 
@@ -257,7 +258,7 @@ def stack(runs) -> Batch:
         np.stack([pad(r.dGam, (nch, m, 2)) for r in runs]),
         np.stack([pad(r.dC, (nch, m)) for r in runs]),
         np.stack([r.dD for r in runs]),
-        np.stack([pad(r.aN, (nch, m)).astype(np.int64) for r in runs]),
-        np.stack([pad(r.aJ, (nch, m, m)).astype(np.int64) for r in runs]),
+        np.stack([pad(r.aN, (nch, m)) for r in runs]),
+        np.stack([pad(r.aJ, (nch, m, m)) for r in runs]),
         np.stack([pad(r.aV, (nch, m, m)) for r in runs]),
     )
