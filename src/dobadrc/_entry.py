@@ -14,10 +14,16 @@ never raised inside an import:
   unless the interrupted code is inside an import (a frame of ``importlib._bootstrap`` on the
   stack: the packages a command loads on first use, such as matplotlib, ``scipy.signal`` or
   ``scipy.optimize``) or in llvmlite's ctypes callbacks (where it would be swallowed); then
-  it waits, and a timer (``SIGALRM``, every 20 ms) raises it as soon as neither holds.
+  it waits, and a timer (``SIGALRM``, every 20 ms) raises it as soon as neither holds;
+* an interrupt raised where the interpreter drops it (a weakref callback run by the garbage
+  collector, a finaliser, any ctypes callback: "Exception ignored in ...") is held back again
+  (:func:`_on_unraisable`) and raised by the timer.
 
 Only the interpreter's own start-up (before any of dobadrc runs) is outside this module's
 reach.
+
+After the interrupt has been reported the process ends at once, without the interpreter's
+finalisation (:mod:`dobadrc._interrupt` says why).
 """
 
 import _signal
@@ -33,6 +39,8 @@ if not _IGNORED:
 import os  # noqa: E402 - after the handler, on purpose
 import signal  # noqa: E402
 import sys  # noqa: E402
+
+from . import _interrupt  # noqa: E402
 
 _RETRY_S = 0.02
 _DEFERRED = []
@@ -54,14 +62,20 @@ def _unsafe_to_raise(frame) -> bool:
     return False
 
 
+def _defer(signum) -> None:
+    """Hold a Ctrl-C back; the timer raises it where it is safe to."""
+    if not _DEFERRED:
+        _DEFERRED.append(signum)
+        signal.setitimer(signal.ITIMER_REAL, _RETRY_S)
+
+
 def _on_sigint(signum, frame):
     """Ctrl-C while a command runs: ``KeyboardInterrupt`` now, or once the import running at
     this moment has finished (see the module docstring)."""
     if not _unsafe_to_raise(frame):
+        _interrupt.mark_raised()
         raise KeyboardInterrupt
-    if not _DEFERRED:
-        _DEFERRED.append(signum)
-        signal.setitimer(signal.ITIMER_REAL, _RETRY_S)
+    _defer(signum)
 
 
 def _on_alarm(signum, frame):
@@ -72,11 +86,31 @@ def _on_alarm(signum, frame):
         signal.setitimer(signal.ITIMER_REAL, _RETRY_S)
         return
     _DEFERRED.clear()
+    _interrupt.mark_raised()
     raise KeyboardInterrupt
 
 
+def _on_unraisable(unraisable) -> None:
+    """``sys.unraisablehook``: an interrupt raised where Python cannot pass it on (a weakref
+    callback the garbage collector runs, a finaliser, a ctypes callback) would be printed as
+    "Exception ignored" and lost (seen: in numba's type-cache callback, and the command then
+    ran to the end with status 0); it is held back again instead, for the timer to raise.
+    Anything else goes to the hook that was there before."""
+    if isinstance(unraisable.exc_value, KeyboardInterrupt):
+        _defer(signal.SIGINT)
+        return
+    _HOOK_BEFORE[0](unraisable)
+
+
+_HOOK_BEFORE = [sys.unraisablehook]
+
+
 def shield_imports() -> None:
-    """Install the handlers that keep Ctrl-C out of imports (main thread only)."""
+    """Install the handlers that keep Ctrl-C out of imports and out of places where it would
+    be lost (main thread only)."""
+    if sys.unraisablehook is not _on_unraisable:
+        _HOOK_BEFORE[0] = sys.unraisablehook
+        sys.unraisablehook = _on_unraisable
     signal.signal(signal.SIGALRM, _on_alarm)
     signal.signal(signal.SIGINT, _on_sigint)
 
@@ -94,17 +128,17 @@ def _import_quietly():
 
 def run() -> None:
     """Entry point of the console script and of ``python -m dobadrc``."""
+    _interrupt.END_PROCESS = True
     try:
         main, interrupted = _import_quietly()
         if interrupted:
             raise KeyboardInterrupt
         code = main()
-        if _DEFERRED:  # Ctrl-C came during an import at the very end: it still counts
-            raise KeyboardInterrupt
+        if _DEFERRED or _interrupt.pending():  # Ctrl-C came during an import at the very
+            raise KeyboardInterrupt  # end, or one raised was lost on the way: it still counts
         sys.stdout.flush()
     except KeyboardInterrupt:
-        print("dobadrc: interrupted", file=sys.stderr)
-        code = 130
+        code = _interrupt.report_interrupt()  # ends the process
     except BrokenPipeError:
         # the reader went away: stop quietly, as command-line tools do (status of SIGPIPE)
         devnull = os.open(os.devnull, os.O_WRONLY)

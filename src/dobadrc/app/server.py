@@ -6,6 +6,7 @@ import logging
 import os
 import time
 
+from .._interrupt import consumed
 from .model import AppModel
 from .page import TuningPage
 
@@ -56,7 +57,7 @@ def serve(config: dict, base_dir: str = ".", port: int = 5006, open_browser: boo
     try:
         server.io_loop.start()
     except KeyboardInterrupt:
-        pass
+        consumed()  # Ctrl-C is how the server is stopped: not an interrupted command
     finally:
         server.stop()
         log("dobadrc app: stopped", flush=True)
