@@ -381,17 +381,24 @@ else:  # the control: the handler returns, and the interpreter exits as usual
 """
 
 
+def _no_core_dump():
+    import resource
+
+    resource.setrlimit(resource.RLIMIT_CORE, (0, 0))  # the control aborts on purpose
+
+
 @pytest.mark.parametrize("how", ["raise", "main"])
 @pytest.mark.parametrize("mode", ["entry", "python"])
-def test_an_interrupted_command_ends_without_finalising_what_it_left(mode, how):
+def test_an_interrupted_command_ends_without_finalising_what_it_left(tmp_path, mode, how):
     # after Ctrl-C the console script ends inside the handler that reported it (os._exit):
     # nothing the interrupt left half built in numba or llvmlite is finalised, and what the
     # command printed before is still flushed
     import subprocess
     import sys
 
-    out = subprocess.run([sys.executable, "-c", _INTERRUPTED, mode, how],
-                         capture_output=True, text=True, timeout=60)  # fmt: skip
+    out = subprocess.run([sys.executable, "-c", _INTERRUPTED, mode, how], cwd=tmp_path,
+                         capture_output=True, text=True, timeout=60,
+                         preexec_fn=_no_core_dump)  # fmt: skip
     assert out.stdout == "printed before the interrupt"
     if mode == "entry":
         assert (out.returncode, out.stderr) == (130, "dobadrc: interrupted\n")
