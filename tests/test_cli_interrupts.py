@@ -349,6 +349,7 @@ def test_ctrl_c_turned_into_an_error_or_dropped_by_a_library_still_counts(mode, 
 _INTERRUPTED = """
 import atexit, importlib, os, sys
 cli_main = importlib.import_module("dobadrc.cli.main")  # the module (dobadrc.cli.main is main)
+from dobadrc._interrupt import report_interrupt  # what cli.main's own handler calls
 
 class HalfBuilt:
     def __del__(self):
@@ -366,7 +367,7 @@ def command(argv=None):
     try:
         step()
     except KeyboardInterrupt:
-        return cli_main.report_interrupt()
+        return report_interrupt()
 
 cli_main.main = command
 if sys.argv[1] == "entry":
@@ -376,7 +377,7 @@ else:  # the control: the handler returns, and the interpreter exits as usual
     try:
         code = command()
     except KeyboardInterrupt:
-        code = cli_main.report_interrupt()
+        code = report_interrupt()
     sys.exit(code)
 """
 

@@ -51,7 +51,9 @@ def _unsafe_to_raise(frame) -> bool:
     (importlib's frames on its stack), or in a callback that llvmlite calls from C through
     ctypes while numba loads code (the callback itself or the llvmlite call below it: its own
     object-cache hook, numba's buffer hook); a ``KeyboardInterrupt`` raised there is printed
-    as "Exception ignored on calling ctypes callback function" and lost (seen in CI)."""
+    as "Exception ignored on calling ctypes callback function" and lost (seen in CI).  The
+    unraisable hook would hold such a lost one back again, but only after the C code that
+    called the callback got no result from it: in llvmlite's callbacks it is not raised at all."""
     near = (frame, frame.f_back if frame is not None else None)
     if any(f is not None and f"{os.sep}llvmlite{os.sep}" in f.f_code.co_filename for f in near):
         return True

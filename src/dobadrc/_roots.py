@@ -16,10 +16,11 @@ R. P. Brent, *Algorithms for Minimization Without Derivatives*, Prentice-Hall, 1
 from __future__ import annotations
 
 import math
+import sys
 
 __all__ = ["brentq"]
 
-_EPS_RTOL = 4 * 2.220446049250313e-16  # scipy's smallest rtol (4 machine epsilons)
+_EPS_RTOL = 4 * sys.float_info.epsilon  # scipy's smallest rtol
 
 
 def brentq(f, a, b, xtol=2e-12, rtol=_EPS_RTOL, maxiter=100, full_output=False):

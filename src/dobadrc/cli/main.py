@@ -11,7 +11,6 @@ import os
 import sys
 
 from .. import _interrupt
-from .._interrupt import report_interrupt
 from .analysis import add_bode, add_discrete
 from .app import add_app
 from .common import Parser, UsageError
@@ -82,7 +81,7 @@ def main(argv=None) -> int:
         return int(args.func(args) or 0)
     except UsageError as exc:
         if _interrupt.pending():  # after Ctrl-C, an error is the interrupt's doing
-            return report_interrupt()
+            return _interrupt.report_interrupt()
         msg = str(exc).replace("\n", " ") or "error"
         if not msg.startswith("dobadrc"):
             msg = f"dobadrc: error: {msg}"
@@ -91,13 +90,13 @@ def main(argv=None) -> int:
     except BrokenPipeError:
         raise  # the console script ends quietly (dobadrc._entry)
     except KeyboardInterrupt:
-        return report_interrupt()  # the console script ends here (dobadrc._interrupt)
+        return _interrupt.report_interrupt()  # the console script ends here (dobadrc._interrupt)
     except Exception as exc:
         if interrupted_by(exc) or _interrupt.pending():
             # Ctrl-C inside a library that turned it into its own error (numba, when the
             # interrupt lands in a compilation, raises "no compiled object yet"; matplotlib's
             # renderer, "Invalid affine transformation matrix", with no chain to it)
-            return report_interrupt()
+            return _interrupt.report_interrupt()
         if not isinstance(exc, (ValueError, OSError)):
             raise
         msg = str(exc).replace("\n", " ") or type(exc).__name__
