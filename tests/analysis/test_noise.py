@@ -72,3 +72,30 @@ def test_robust_noise_flags(tmp_path, capsys):
     assert (tmp_path / "n.png").stat().st_size > 10_000
     assert main([*base, "--noise-sigma", "0.01"]) == 2
     assert "--sample-time" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_h2_norms_against_their_definitions(seed):
+    # continuous: ||G||_2^2 = (1/pi) int_0^inf |G(jw)|^2 dw (Parseval), by quadrature; sampled:
+    # sum_k g_k^2 of the impulse response g_0 = D, g_k = C A^(k-1) B, iterated here
+    from scipy import integrate
+
+    from dobadrc.analysis import LoopGain
+    from dobadrc.analysis.noise import NoiseTransfers
+
+    rng = np.random.default_rng(seed)
+    n = 4
+    Ac = rng.normal(size=(n, n)) - 3.0 * np.eye(n)  # Hurwitz (eigenvalues shifted left)
+    assert np.max(np.linalg.eigvals(Ac).real) < 0
+    B, C = rng.normal(size=n), rng.normal(size=n)
+    G = LoopGain(Ac, B, C, 0.0)
+    val, _ = integrate.quad(lambda w: abs(G(w)) ** 2, 0, np.inf, limit=500, epsabs=1e-14)
+    assert NoiseTransfers(G, G).h2_input() == pytest.approx(np.sqrt(val / np.pi), rel=1e-7)
+    Ad = Ac / (1.1 * np.max(np.abs(np.linalg.eigvals(Ac))))  # Schur stable
+    D = 0.3
+    Gd = LoopGain(Ad, B, C, D, 0.01)
+    energy, v = D * D, B.copy()
+    for _ in range(20000):
+        energy += float(C @ v) ** 2
+        v = Ad @ v
+    assert NoiseTransfers(Gd, Gd).h2_input() == pytest.approx(np.sqrt(energy), rel=1e-10)

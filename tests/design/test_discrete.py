@@ -97,8 +97,9 @@ def test_stability_limit_independent_check(scheme, method):
     ts = r["max_stable_sample_time"]
     assert np.isfinite(ts)
     # independent check: python-control's own feedback of the discretised controller and the
-    # ZOH-sampled plant beta / s^4 (c2d), poles just below and just above the limit
-    for factor, stable in ((0.999, True), (1.001, False)):
+    # ZOH-sampled plant beta / s^4 (c2d), poles at the limit (reported from the stable side)
+    # and 1e-6 relative above it (the limit's stated accuracy)
+    for factor, stable in ((0.999, True), (1.0, True), (1 + 1e-6, False)):
         T = ts * factor
         P = control.c2d(
             control.ss(np.eye(4, k=1), [[0], [0], [0], [80.0]], [[1, 0, 0, 0]], 0), T, "zoh"
@@ -119,6 +120,23 @@ def test_stability_limit_independent_check(scheme, method):
         )
         rho = np.max(np.abs(np.linalg.eigvals(loop.A)))
         assert (rho < 1.0) == stable, (T, rho)
+
+
+def test_no_limit_is_claimed_where_the_discretisation_cannot_be_evaluated():
+    # LESO-ADRC n = 5 (wn 12, eps 0.1), Tustin: from Ts ~ 4.4e-5 s the bilinear solve is near
+    # singular and the discretisation refuses; the loop is stable on every Ts evaluated
+    from dobadrc.design import design_from_paper
+
+    c = design_from_paper("leso_adrc", 5, 1.0, 12.0, 1.0, 0.1)
+    r = max_stable_sample_time(c, "tustin")
+    assert r["max_stable_sample_time"] is None
+    assert "cannot be evaluated" in r["evaluation_error"]
+    edge = r["evaluation_stops_at"]
+    with pytest.raises(ValueError, match="cannot be evaluated"):
+        discretize_controller(c, edge * (1 + 1e-6), "tustin")
+    assert np.isfinite(discretize_controller(c, edge * (1 - 1e-6), "tustin").Phi).all()
+    d = discretize_controller(c, r["stable_up_to"], "tustin")
+    assert spectral_radius(sampled_loop(d, 5, 1.0)[0]) < 1.0
 
 
 def test_direct_design_has_no_limit():

@@ -6,64 +6,32 @@ Every scheme's classical controller is ``beta_c u = -C(s) e`` with ``C`` indepen
 ``beta_c`` (eq 10; the DO and LESO alike), so designing with ``s * beta`` multiplies the loop
 gain by ``k = 1/s``: the closed loop is ``A(k) = A_L - k B_L C_L``, affine in ``k``.
 
-Continuous loops, exactly: ``A(k)`` has an eigenvalue on the imaginary axis only where two
-of its eigenvalues add up to zero, i.e. where the Kronecker sum ``A(k) (+) A(k) =
-(A_L (+) A_L) + k (M (+) M)`` is singular; its real positive generalised eigenvalues are the
-candidate gains, kept where the loop's stability really changes, and polished by bisection
-on the spectral abscissa to 1e-12 relative.  Sampled loops: a log scan of ``k`` (400 points
-per decade over 1e-6..1e6) on the spectral radius, and the same bisection.
+The ends are the gains where ``1 + k L`` changes stability nearest to ``k = 1``
+(:func:`gain_interval`), found from two independent sets of candidates (the frequency
+domain and the eigenvalues), each end bisected on the closed loop's eigenvalues to 1e-12
+relative, reported from the stable side and confirmed on both sides
+(``dobadrc.analysis._crossings``); the gain margins are the same numbers.
 """
 
 from __future__ import annotations
 
-import numpy as np
-from scipy import linalg
-
-from .._bisect import boundary
+from ._crossings import stability_limits
+from ._loop_gain import as_loop_gain
 from .margins import loop_gain
 
 __all__ = ["beta_interval", "gain_interval"]
 
 
-def _bisect(L, lo: float, hi: float, rtol: float = 1e-12) -> float:
-    """The stability boundary between ``lo`` and ``hi`` (one side stable, one not)."""
-    return boundary(L.stable, lo, hi, rtol)
-
-
-def _candidates_continuous(L) -> np.ndarray:
-    m = L.A.shape[0]
-    M = -np.outer(L.B, L.C)  # A(k) = A + k M   (D = 0: a strictly proper plant)
-    eye = np.eye(m)
-    ks = lambda X: np.kron(X, eye) + np.kron(eye, X)  # noqa: E731 - the Kronecker sum
-    w = linalg.eigvals(ks(L.A), -ks(M))
-    w = w[np.isfinite(w)]
-    w = w[(np.abs(w.imag) <= 1e-8 * np.abs(w)) & (w.real > 0)].real
-    return np.unique(w)
-
-
-def _candidates_sampled(L) -> np.ndarray:
-    k = np.logspace(-6, 6, 4801)
-    st = np.array([L.stable(x) for x in k])
-    i = np.nonzero(st[:-1] != st[1:])[0]
-    return np.array([_bisect(L, k[j], k[j + 1]) for j in i])
-
-
 def gain_interval(L) -> tuple:
     """``(k_lower, k_upper)``: the stability boundaries of ``1 + k L`` nearest to ``k = 1``
-    on each side (``None`` where the loop is stable to 0 or to infinity)."""
-    if L.D != 0.0:
-        raise ValueError("gain_interval needs a strictly proper loop gain (D = 0)")
-    if not L.stable(1.0):
-        raise ValueError("the nominal closed loop (beta scale 1) is unstable")
-    cand = _candidates_continuous(L) if L.Ts is None else _candidates_sampled(L)
-    real = []
-    for k in cand:
-        lo, hi = k * (1 - 1e-6), k * (1 + 1e-6)
-        if L.stable(lo) != L.stable(hi):  # a true crossing (not a pair +-a off the axis)
-            real.append(_bisect(L, lo, hi))
-    lower = max((k for k in real if k < 1.0), default=None)
-    upper = min((k for k in real if k > 1.0), default=None)
-    return lower, upper
+    on each side (``None`` where the loop is stable to 0 or to infinity), each from the
+    stable side; the same computation as the gain margins of
+    :func:`~dobadrc.analysis.loop_margins` (``dobadrc.analysis._crossings``).
+
+    ``L``: a :class:`~dobadrc.analysis.LoopGain` or a SISO python-control system.
+    """
+    lower, upper = stability_limits(as_loop_gain(L))
+    return (None if lower is None else lower.k), (None if upper is None else upper.k)
 
 
 def beta_interval(controller, discrete=None, delay: bool = False) -> dict:

@@ -28,6 +28,9 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from ._crossings import _grid, real_frequencies, roots_on_grid, stability_limits
+from ._loop_gain import LoopGain, as_loop_gain
+
 __all__ = ["LoopGain", "LoopMargins", "chain_and_controller", "loop_gain", "loop_margins"]
 
 
@@ -46,6 +49,8 @@ class LoopMargins:
     gain_crossovers_rad_s: tuple
     phase_crossovers_rad_s: tuple
     sample_time: float | None = None
+    gain_margin_lower_rad_s: float | None = None
+    gain_margin_upper_rad_s: float | None = None
 
     def to_dict(self) -> dict:
         """JSON-ready (tuples as lists)."""
@@ -54,54 +59,6 @@ class LoopMargins:
             if isinstance(v, tuple):
                 d[k] = list(v)
         return d
-
-
-@dataclass(frozen=True)
-class LoopGain:
-    """``L`` as a SISO state space ``(A, B, C, D)``, continuous (``Ts = None``) or sampled
-    (sample time ``Ts`` [s]); evaluated and closed through its matrices (accurate where the
-    polynomial coefficients are not: n poles at s = 0, or at z = 1).  The noise transfers of
-    :mod:`dobadrc.analysis.noise` are SISO systems of this type too."""
-
-    A: np.ndarray
-    B: np.ndarray
-    C: np.ndarray
-    D: float
-    Ts: float | None = None
-
-    def __call__(self, omega):
-        """``L(j w)`` or ``L(exp(j w Ts))`` for ``w`` [rad/s] (``inf`` at a pole)."""
-        w = np.atleast_1d(np.asarray(omega, dtype=float))
-        x = 1j * w if self.Ts is None else np.exp(1j * w * self.Ts)
-        eye = np.eye(self.A.shape[0])
-        out = np.empty(x.size, dtype=complex)
-        for k in range(0, x.size, 1024):  # batched solves of (x I - A) v = B
-            xs = x[k : k + 1024]
-            M = xs[:, None, None] * eye - self.A
-            v = np.linalg.solve(M, np.broadcast_to(self.B, (xs.size, self.B.size))[..., None])
-            out[k : k + xs.size] = v[..., 0] @ self.C + self.D
-        return out if np.ndim(omega) else out[0]
-
-    def to_control(self):
-        """As a ``control.StateSpace``."""
-        import control
-
-        args = (self.A, self.B[:, None], self.C[None, :], [[self.D]])
-        return control.ss(*args) if self.Ts is None else control.ss(*args, self.Ts)
-
-    def closed(self, k: float) -> np.ndarray:
-        """The state matrix of ``1 + k L`` closed (``u = -k y``)."""
-        return self.A - k * np.outer(self.B, self.C) / (1.0 + k * self.D)
-
-    def excess(self, k: float) -> float:
-        """Largest real part (continuous) or spectral radius - 1 (sampled) of the loop
-        closed with gain ``k``: negative when stable."""
-        lam = np.linalg.eigvals(self.closed(k))
-        return float(np.max(lam.real)) if self.Ts is None else float(np.max(np.abs(lam))) - 1
-
-    def stable(self, k: float) -> bool:
-        """Whether ``1 + k L`` closes a stable loop."""
-        return self.excess(k) < 0.0
 
 
 def _closed_u_applied(disc, delay: bool):
@@ -169,29 +126,9 @@ def loop_gain(controller, discrete=None, delay: bool = False) -> LoopGain:
     return LoopGain(*_series(P, (A, -B, C, -D)), Ts)  # C = -H
 
 
-def _grid(L: LoopGain, points=20000) -> np.ndarray:
-    lam = np.abs(np.linalg.eigvals(L.A))
-    if L.Ts is not None:
-        top = math.pi / L.Ts
-        return np.logspace(math.log10(top) - 9, math.log10(top * (1 - 1e-9)), points)
-    lam = lam[lam > 1e-9]
-    lo, hi = (lam.min(), lam.max()) if lam.size else (1.0, 1.0)
-    return np.logspace(math.log10(lo) - 5, math.log10(hi) + 5, points)
-
-
-def _roots(f, w):
-    """Roots of ``f`` on the grid ``w``: sign changes refined by Brent's method."""
-    from .._roots import brentq
-
-    v = f(w)
-    out = []
-    for i in np.nonzero(np.sign(v[:-1]) * np.sign(v[1:]) < 0)[0]:
-        out.append(brentq(lambda x: float(f(np.array([x]))[0]), w[i], w[i + 1],
-                          xtol=1e-15, rtol=1e-15))  # fmt: skip
-    return np.array(out)
-
-
 def _disk(L: LoopGain, w) -> float:
+    if L.Ts is not None:  # the grid stops short of the Nyquist frequency: evaluate it too
+        w = np.append(w, math.pi / L.Ts)
     g = np.abs(1.0 / (1.0 + L(w)) - 0.5)
     i = int(np.argmax(g))
     lo, hi = w[max(i - 1, 0)], w[min(i + 1, w.size - 1)]
@@ -202,8 +139,12 @@ def _disk(L: LoopGain, w) -> float:
     return 1.0 / max(g[i], -res.fun)
 
 
-def loop_margins(L: LoopGain) -> LoopMargins:
-    """Margins of the loop gain ``L`` (:func:`loop_gain`); see the module docstring.
+def loop_margins(L) -> LoopMargins:
+    """Margins of the loop gain ``L`` (:func:`loop_gain`, :func:`plant_loop_gain`, a
+    :class:`LoopGain`, or a SISO python-control ``StateSpace`` / ``TransferFunction``); see
+    the module docstring.  The gain margins are the ends of :func:`gain_interval` (one
+    computation, ``dobadrc.analysis._crossings``), each reported from the stable side and
+    with the frequency ``gain_margin_*_rad_s`` where ``L = -1 / k``.
 
     Examples
     --------
@@ -213,19 +154,11 @@ def loop_margins(L: LoopGain) -> LoopMargins:
     >>> round(m.phase_margin_deg, 2), round(m.gain_margin_lower, 4), m.gain_margin_upper
     (52.75, 0.122, None)
     """
-    if not L.stable(1.0):
-        raise ValueError("the nominal closed loop is unstable: margins are not defined")
+    L = as_loop_gain(L)
+    lower, upper = stability_limits(L)  # the one computation beta_interval uses too
     w = _grid(L)
-    wpc = _roots(lambda x: np.imag(L(x)), w)
-    ks = []
-    for wi in wpc:
-        v = complex(L(wi))
-        k = -1.0 / v.real if v.real < 0 else None  # 1 + k L = 0 at k = -1/L > 0
-        if k is not None and L.stable(k * (1 - 1e-7)) != L.stable(k * (1 + 1e-7)):
-            ks.append(k)  # the loop changes stability there (not a touch of the axis)
-    lower = max((k for k in ks if k < 1.0), default=None)
-    upper = min((k for k in ks if k > 1.0), default=None)
-    wgc = _roots(lambda x: np.log(np.abs(L(x))), w)
+    wpc = [x for x in real_frequencies(L, w) if complex(L(x)).real < 0]
+    wgc = roots_on_grid(lambda x: np.log(np.abs(L(x))), w)
     pm = [(180.0 + math.degrees(np.angle(L(x)))) % 360.0 for x in wgc]
     pm = [p - 360.0 if p > 180.0 else p for p in pm]
     i = int(np.argmin(pm)) if pm else None
@@ -236,8 +169,8 @@ def loop_margins(L: LoopGain) -> LoopMargins:
     else:
         rng = (0.0, math.inf)
     return LoopMargins(
-        gain_margin_lower=lower,
-        gain_margin_upper=upper,
+        gain_margin_lower=None if lower is None else lower.k,
+        gain_margin_upper=None if upper is None else upper.k,
         phase_margin_deg=pm[i] if pm else None,
         crossover_rad_s=float(wgc[i]) if pm else None,
         delay_margin_s=min(dm) if dm else None,
@@ -247,4 +180,6 @@ def loop_margins(L: LoopGain) -> LoopMargins:
         gain_crossovers_rad_s=tuple(float(w) for w in wgc),
         phase_crossovers_rad_s=tuple(float(w) for w in wpc),
         sample_time=L.Ts,
+        gain_margin_lower_rad_s=None if lower is None else lower.omega_rad_s,
+        gain_margin_upper_rad_s=None if upper is None else upper.omega_rad_s,
     )

@@ -17,6 +17,7 @@ import math
 
 import numpy as np
 
+from .._bisect import boundary
 from ..design.direct import discretize_controller
 from ..design.discrete import DiscreteSystem, chain_zoh
 
@@ -90,29 +91,41 @@ def stability_excess(A: np.ndarray, Ts: float) -> tuple[float, float]:
     return float(np.max(excess)), ROUNDING_TOL
 
 
+class _Unevaluable(Exception):
+    """The sampled loop at this Ts cannot be formed in double precision."""
+
+
 def max_stable_sample_time(
     controller,
     method: str,
     ts_min: float | None = None,
     ts_max: float | None = None,
     points_per_decade: int = 200,
-    rtol: float = 1e-6,
+    rtol: float = 1e-9,
 ) -> dict:
     """Largest ``Ts`` such that the sampled loop is stable for every smaller ``Ts``.
 
     A log-spaced scan from ``ts_min`` (default ``1e-4 / w_max``, with ``w_max`` the fastest
     design pole) to ``ts_max`` (default ``100 / w_min``) finds the first sample time where
-    the loop is unstable beyond rounding (:func:`stability_excess`); bisection then locates the
-    boundary to ``rtol``.  If no scanned ``Ts`` is unstable the result is ``inf`` (stable over
-    the whole scan).  Scanned sample times below the limit where stability cannot be decided
-    in double precision are reported, not hidden.
+    the loop is unstable beyond rounding (:func:`stability_excess`); bisection on the sign of
+    the excess then locates the boundary to ``rtol``, and the limit is reported from the
+    stable side: its ``spectral_radius_below`` is below 1, and the loop is confirmed unstable
+    beyond rounding a relative ``rtol`` above it (``spectral_radius_above``).  If no scanned
+    ``Ts`` is unstable the result is ``inf`` (stable over the whole scan).  Scanned sample
+    times below the limit where stability cannot be decided in double precision are
+    reported, not hidden.  Where the discretisation itself cannot be evaluated in double
+    precision (overflow, a near-singular solve) before any instability, no limit is claimed:
+    ``max_stable_sample_time`` is ``None``, ``stable_up_to`` the last sample time evaluated
+    (stable) and ``evaluation_stops_at`` / ``evaluation_error`` say where and why.
 
     Returns
     -------
     dict
-        ``max_stable_sample_time`` [s] (or ``inf``), ``first_unstable_scanned``,
-        ``spectral_radius_below`` / ``_above`` (just below / above the limit), scan range,
-        ``undecided_scanned`` (count) and ``undecided_range`` ([first, last] Ts or ``None``).
+        ``max_stable_sample_time`` [s] (``inf``, or ``None`` where evaluation stops first),
+        ``first_unstable_scanned``, ``spectral_radius_below`` / ``_above`` (at the limit and
+        just above), scan range, ``undecided_scanned`` (count), ``undecided_range``
+        ([first, last] Ts or ``None``), ``evaluation_stops_at`` and ``evaluation_error``
+        (``None`` unless evaluation stopped).
     """
     radii = np.abs(np.roots(controller.closed_loop_polynomial()))  # the design poles
     lo = ts_min or 1e-4 / radii.max()
@@ -123,51 +136,77 @@ def max_stable_sample_time(
         try:
             disc = discretize_controller(controller, Ts, method)
             return stability_excess(sampled_loop(disc, controller.n, controller.beta)[0], Ts)
-        except (np.linalg.LinAlgError, ValueError):
-            return math.inf, 0.0
+        except (np.linalg.LinAlgError, ValueError) as e:
+            raise _Unevaluable(str(e)) from None
 
-    def unstable(Ts):
-        excess, tol = test(Ts)
-        return not excess <= tol
+    def evaluable(Ts):
+        try:
+            test(Ts)
+            return True
+        except _Unevaluable:
+            return False
 
-    def rho(Ts):
-        return 1.0 + test(Ts)[0]
-
-    if unstable(grid[0]):
-        raise ValueError(f"loop already unstable at the smallest scanned Ts = {grid[0]:.3g} s")
-    first_bad = None
+    out = {
+        "method": method,
+        "scheme": controller.scheme,
+        "scan": [float(lo), float(hi)],
+        "evaluation_stops_at": None,
+        "evaluation_error": None,
+    }
+    first_bad = stop = None
     prev = grid[0]
     undecided = []
     for Ts in grid:
-        excess, tol = test(Ts)
+        try:
+            excess, tol = test(Ts)
+        except _Unevaluable as e:
+            if Ts == grid[0]:
+                raise ValueError(f"the sampled loop cannot be evaluated at the smallest "
+                                 f"scanned Ts = {Ts:.3g} s: {e}") from None  # fmt: skip
+            stop = (Ts, str(e))
+            break
         if not excess <= tol:
+            if Ts == grid[0]:
+                raise ValueError(f"loop already unstable at the smallest scanned Ts = {Ts:.3g} s")
             first_bad = Ts
             break
         if excess >= -tol:
             undecided.append(float(Ts))
         prev = Ts
-    out = {
-        "method": method,
-        "scheme": controller.scheme,
-        "scan": [float(lo), float(hi)],
-        "undecided_scanned": len(undecided),
-        "undecided_range": [undecided[0], undecided[-1]] if undecided else None,
-    }
+    out.update(undecided_scanned=len(undecided),
+               undecided_range=[undecided[0], undecided[-1]] if undecided else None)  # fmt: skip
+    if stop is not None:
+        edge = boundary(evaluable, float(prev), float(stop[0]), rtol)
+        msg = stop[1]
+        try:
+            test(edge * (1 + 2 * rtol))
+        except _Unevaluable as e:
+            msg = str(e)
+        out.update(max_stable_sample_time=None, first_unstable_scanned=None,
+                   stable_up_to=float(prev), evaluation_stops_at=edge,
+                   evaluation_error=msg)  # fmt: skip
+        return out
     if first_bad is None:
         out.update(max_stable_sample_time=math.inf, first_unstable_scanned=None)
         return out
-    a, b = prev, first_bad
-    while (b - a) > rtol * a:
-        mid = 0.5 * (a + b)
-        if not unstable(mid):
-            a = mid
-        else:
-            b = mid
+
+    def stable(Ts):  # the sign of the excess; a sample time that cannot be evaluated is not
+        try:
+            return test(Ts)[0] < 0.0
+        except _Unevaluable:
+            return False
+
+    a = boundary(stable, float(prev), float(first_bad), rtol)
+    b = a * (1.0 + rtol)
+    above, tol = test(b) if evaluable(b) else (math.inf, 0.0)
+    if not above > 0:  # confirm: unstable just above the limit
+        b = float(first_bad)
+        above = test(b)[0]
     out.update(
         max_stable_sample_time=float(a),
         first_unstable_scanned=float(first_bad),
-        spectral_radius_below=rho(a),
-        spectral_radius_above=rho(b),
+        spectral_radius_below=1.0 + test(a)[0],
+        spectral_radius_above=1.0 + above,
         upper_bracket=b,
     )
     return out

@@ -4,7 +4,15 @@ the nominal chain."""
 from __future__ import annotations
 
 from .._json import json_safe
-from .common import UsageError, add_paper_tuning, csv_text, float_list, save_figure, write_text
+from .common import (
+    UsageError,
+    add_paper_tuning,
+    csv_text,
+    float_list,
+    refuse_given,
+    save_figure,
+    write_text,
+)
 
 __all__ = ["add_bode", "add_discrete"]
 
@@ -88,6 +96,9 @@ def _run_discrete(args):
     )
     r = max_stable_sample_time(c, args.discretization)
     ts = r["max_stable_sample_time"]
+    stops = ts is None
+    if stops:
+        ts = math.nan
     if args.json:
         print(
             json.dumps(
@@ -95,7 +106,7 @@ def _run_discrete(args):
                     {
                         **r,
                         "max_stable_sample_time": ts if math.isfinite(ts) else None,
-                        "stable_over_whole_scan": not math.isfinite(ts),
+                        "stable_over_whole_scan": not stops and not math.isfinite(ts),
                         "order": args.order,
                         "wn": args.wn,
                         "zeta": args.zeta,
@@ -114,12 +125,18 @@ def _run_discrete(args):
             "loop is marginal within double precision (|z| - 1 below rounding); it is not "
             "called unstable there"
         )
-    if math.isfinite(ts):
+    if stops:
+        print(
+            f"{args.scheme}, {args.discretization}: stable for every scanned Ts up to "
+            f"{r['stable_up_to']:.6g} s; from Ts = {r['evaluation_stops_at']:.6g} s the loop "
+            f"cannot be evaluated ({r['evaluation_error']}), so no stability limit is claimed"
+        )
+    elif math.isfinite(ts):
         print(
             f"{args.scheme}, {args.discretization}: the sampled loop on the nominal chain is "
-            f"stable for every Ts < {ts:.6g} s (spectral radius "
-            f"{r['spectral_radius_below']:.6f} just below, {r['spectral_radius_above']:.6f} "
-            "just above)"
+            f"stable for every Ts < {ts:.9g} s (spectral radius 1 - "
+            f"{1.0 - r['spectral_radius_below']:.3g} at the limit, 1 + "
+            f"{r['spectral_radius_above'] - 1.0:.3g} just above)"
         )
     else:
         print(
@@ -160,6 +177,9 @@ BODE_COLUMNS = (
 def _run_bode(args):
     import numpy as np
 
+    if args.sample_time is None:
+        refuse_given(args, ("discretization",), "on --sample-time TS only; give it or "
+                     "drop it")  # fmt: skip
     from ..analysis import disturbance_sensitivities, frequency_grid
     from ..design import tuning_from_bandwidth
 

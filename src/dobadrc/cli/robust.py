@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 
 from .._json import json_safe
-from .common import UsageError
+from .common import UsageError, refuse_given
 from .design import add_controller_flags, controller_from_args
 from .robust_plant import add_plant_flags, run_plant
 from .robust_plant import fmt as _fmt
@@ -62,6 +62,11 @@ def _run_robust(args):
         return run_plant(args)
     if args.param_interval:
         raise UsageError("--param-interval acts on a plant: give --config F or --crane")
+    refuse_given(args, ("spread", "samples", "seed", "params", "region"),
+                 "on a plant's uncertainty box only: give --config F or --crane")  # fmt: skip
+    if args.sample_time is None:
+        refuse_given(args, ("discretization",), "on --sample-time TS only; give it or "
+                     "drop it")  # fmt: skip
     if args.scheme is None or args.order is None:
         raise UsageError("robust needs --scheme and --order (and a tuning)")
     if args.order < 1:
