@@ -120,9 +120,12 @@ def solve_split(rhs, s0, t_final, breaks, method, rtol):
     """``solve_ivp`` over [0, t_final] restarted at ``breaks``; returns the final state."""
     from scipy.integrate import solve_ivp
 
+    from dobadrc.simulation.reference_engine import left_limit
+
     s, a = s0, 0.0
     for b in [*breaks, t_final]:
-        r = solve_ivp(rhs, (a, b), s, method=method, rtol=rtol, atol=rtol)
+        # the left limit at the stretch's end (a disturbance step switching on at b)
+        r = solve_ivp(left_limit(rhs, b), (a, b), s, method=method, rtol=rtol, atol=rtol)
         if not r.success:
             raise RuntimeError(r.message)
         s, a = r.y[:, -1], b

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .._validation import check_order
 from ..design import (
     DISCRETIZATIONS,
     SCHEMES,
@@ -35,9 +36,25 @@ __all__ = ["Channel", "Scenario", "SolverSettings"]
 DEFAULT_DISCRETIZATION = "tustin"  # closest to the continuous design on the crane (README)
 
 
+#: the tolerances the engines accept: looser than RTOL_MAX the error control no longer
+#: bounds anything (rtol 0.1 gave a negative ISE), tighter than RTOL_MIN is below the
+#: rounding of a double over a run
+RTOL_MIN, RTOL_MAX = 1e-14, 1e-3
+ATOL_MAX = 1e-2
+
+
+def check_tolerances(rtol, atol) -> None:
+    """Refuse tolerances outside ``RTOL_MIN <= rtol <= RTOL_MAX``, ``0 < atol <= ATOL_MAX``."""
+    for name, v, lo, hi in (("rtol", rtol, RTOL_MIN, RTOL_MAX), ("atol", atol, 0.0, ATOL_MAX)):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not (lo <= v <= hi and v > 0):
+            raise ValueError(f"solver {name} must be a number in [{lo:g}, {hi:g}] (got {v!r})")
+
+
 @dataclass(frozen=True)
 class SolverSettings:
-    """Integrator tolerances, step budget and the sampling of recorded signals [s]."""
+    """Integrator tolerances, step budget and the sampling of recorded signals [s].
+
+    ``rtol`` in ``[1e-14, 1e-3]``, ``atol`` in ``(0, 1e-2]`` (:func:`check_tolerances`)."""
 
     rtol: float = 1e-8
     atol: float = 1e-8
@@ -47,7 +64,8 @@ class SolverSettings:
     norm_size: int | None = None
 
     def __post_init__(self):
-        for name in ("rtol", "atol", "output_dt"):
+        check_tolerances(self.rtol, self.atol)
+        for name in ("output_dt",):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 < v < math.inf:
                 raise ValueError(f"solver {name} must be a finite number > 0 (got {v!r})")
@@ -97,6 +115,11 @@ class Channel:
         sample of computational delay, and what the observers read (``applied``/``command``).
     name : str, optional
         Label used in results and CSV columns (default: the plant output's name).
+    tracking_band : float, optional
+        The ``tracked`` verdict's band [output units]: the run tracks where ``|e| <=
+        tracking_band`` at every output sample of the last 10 % of the run
+        (:mod:`dobadrc.simulation.tracking`; default: 2 % of the distance between the
+        initial output and the final reference, or 0.02 where they coincide).
     """
 
     output: int = 0
@@ -117,6 +140,7 @@ class Channel:
     delay: bool = False
     observer_input: str = "applied"
     name: str | None = None
+    tracking_band: float | None = None
 
     def __post_init__(self):
         for k in ("output", "input"):
@@ -135,8 +159,9 @@ class Channel:
                 raise ValueError(
                     f"channel scheme must be one of {', '.join(SCHEMES)} (got {self.scheme!r})"
                 )
-            if self.order is None or isinstance(self.order, bool) or int(self.order) < 1:
-                raise ValueError(f"channel order must be an integer >= 1 (got {self.order!r})")
+            if self.order is None:
+                raise ValueError("channel order must be an integer >= 1 (got None)")
+            object.__setattr__(self, "order", check_order(self.order, "channel order"))
             if self.beta is None or not math.isfinite(self.beta) or self.beta == 0:
                 raise ValueError(f"channel beta must be a finite nonzero number ({self.beta!r})")
             if self.tuning is None:
@@ -168,6 +193,10 @@ class Channel:
         if not isinstance(ff, bool) and not (isinstance(ff, (int, float)) and math.isfinite(ff)):
             raise ValueError(f"channel feedforward must be true, false or a gain (got {ff!r})")
         self._check_sampling()
+        tb = self.tracking_band
+        if tb is not None and (isinstance(tb, bool) or not isinstance(tb, (int, float))
+                               or not 0 < tb < math.inf):  # fmt: skip
+            raise ValueError(f"channel tracking_band must be a number > 0 (got {tb!r})")
 
     def _check_sampling(self):
         if self.sample_time is not None and not (

@@ -36,6 +36,9 @@ class SimulationResult:
         Of the loop linearised at its operating point (:mod:`~dobadrc.simulation.stability`).
     holds : numpy.ndarray or None
         Sampled mode: per sample and channel, the held total input and the command.
+    tail_t, tail_states : numpy.ndarray or None
+        The samples of the last 10 % of the run (recorded also when ``record=False``), from
+        which the ``tracked`` verdict is judged (:mod:`~dobadrc.simulation.tracking`).
     """
 
     setup: object
@@ -48,6 +51,8 @@ class SimulationResult:
     n_rhs: int = 0
     spectral_abscissa: float = float("nan")
     holds: np.ndarray | None = None
+    tail_t: np.ndarray | None = None
+    tail_states: np.ndarray | None = None
 
     @property
     def scenario(self):
@@ -66,13 +71,35 @@ class SimulationResult:
 
     @property
     def stable(self) -> bool:
-        """Completed and locally asymptotically stable at the operating point."""
+        """Completed and the loop linearised at its operating point (the final state of the
+        run) asymptotically stable: a small-signal verdict (see :attr:`tracked`)."""
         return self.completed and bool(self.spectral_abscissa < 0.0)
 
+    @property
+    def tracked(self) -> bool:
+        """Completed, and every channel's ``|e|`` within its band over the last 10 % of the
+        run: the large-signal verdict (:mod:`~dobadrc.simulation.tracking`)."""
+        return all(d["tracked"] for d in self.tracking().values())
+
+    def tracking(self) -> dict:
+        """Per channel ``{"tracked", "band", "tail_max_error"}``
+        (:func:`~dobadrc.simulation.tracking.tracking`)."""
+        if getattr(self, "_tracking", None) is None:
+            from .tracking import tracking
+
+            E = None
+            if self.tail_states is not None and self.tail_t.size:
+                E = self._walk(self.tail_t, self.tail_states)[2]
+            object.__setattr__(self, "_tracking", tracking(self, self.tail_t, E))
+        return self._tracking
+
     def ISE(self, channel) -> float:
-        """Integral of ``e^2`` over ``[0, t_end]`` of a channel (name or index; eq 34)."""
+        """Integral of ``e^2`` over ``[0, t_end]`` of a channel (name or index; eq 34).
+
+        Never negative: the integrator's error on this state is bounded by the tolerances,
+        and a value below 0 (a run whose error is all but zero) is reported as 0."""
         c = self._index(channel)
-        return float(self.final_state[self.setup.run.off[-1] + c])
+        return max(0.0, float(self.final_state[self.setup.run.off[-1] + c]))
 
     def _index(self, channel) -> int:
         if isinstance(channel, str):
@@ -95,6 +122,7 @@ class SimulationResult:
                 e = sig[f"{name}.e"]
                 d.update(tracking_metrics(sig["t"], e, sig[f"{name}.input"]))
                 d["final_error"] = float(e[-1])
+            d.update(self.tracking()[name])
             out[name] = d
         return out
 
@@ -103,12 +131,47 @@ class SimulationResult:
         return {
             "status": self.status,
             "stable": self.stable,
+            "stable_means": "the loop linearised at the final state is stable (small signal)",
+            "tracked": self.tracked,
             "spectral_abscissa": self.spectral_abscissa,
             "engine": self.engine,
             "t_end": self.t_end,
             "n_rhs": self.n_rhs,
             "channels": self.metrics(),
         }
+
+    def _walk(self, t, states):
+        """``(U, Y, E, V, R, RN)`` along the samples ``(t, states)`` of this run: plant
+        inputs and outputs, per channel error, feedback command, reference and its n-th
+        derivative (the compiled loop walks them, or its Python source)."""
+        from .loop_rhs import loop_rhs_py, loop_signals, make_view_py, make_work
+        from .reference_engine import sc_reference
+
+        st = self.setup
+        sc = st.scenario
+        pl = sc.plant
+        ks = pl.kernels()
+        n = t.size
+        nch = st.nch
+        w = make_work(st.shared, st.run.ns)
+        U, Y = np.empty((n, pl.nu)), np.empty((n, pl.ny))
+        E, V, R, RN = (np.empty((n, nch)) for _ in range(4))
+        Ts = sc.sample_time
+        if ks is not None:  # the compiled loop walks the trajectory
+            holds = self.holds if st.sampled else np.zeros((1, nch, 1))
+            loop_signals(t, states, holds, float(Ts) if st.sampled else 0.0, ks[0],
+                         ks[1], st.shared, st.run, w, (U, Y, E, V, R, RN))  # fmt: skip
+        else:  # the same source in Python, sample by sample
+            view = make_view_py(st.shared, st.run, w)
+            for k in range(n):
+                tk, s = t[k], states[k]
+                if st.sampled:
+                    j = min(int(np.floor(tk / Ts + 1e-9)), self.holds.shape[0] - 1)
+                    w.held[:] = self.holds[j, :, 0]
+                loop_rhs_py(float(tk), s, np.empty(s.size), pl.f_into, pl.h_into, view)
+                U[k], Y[k], E[k], V[k] = w.u, w.y, w.e, w.v
+                R[k], RN[k] = np.array([sc_reference(st, tk, c, view) for c in range(nch)]).T
+        return U, Y, E, V, R, RN
 
     def signals(self) -> dict:
         """Named time series (requires ``record=True``).
@@ -122,33 +185,10 @@ class SimulationResult:
         """
         if self.states is None:
             raise ValueError("this run was not recorded (use record=True)")
-        from .engines import sc_reference
-        from .loop_rhs import loop_rhs_py, loop_signals, make_view_py, make_work
-
+        U, Y, E, V, R, RN = self._walk(self.t, self.states)
         st = self.setup
         sc = st.scenario
         pl = sc.plant
-        ks = pl.kernels()
-        n = self.t.size
-        nch = st.nch
-        w = make_work(st.shared, st.run.ns)
-        U, Y = np.empty((n, pl.nu)), np.empty((n, pl.ny))
-        E, V, R, RN = (np.empty((n, nch)) for _ in range(4))
-        Ts = sc.sample_time
-        if ks is not None:  # the compiled loop walks the trajectory
-            holds = self.holds if st.sampled else np.zeros((1, nch, 1))
-            loop_signals(self.t, self.states, holds, float(Ts) if st.sampled else 0.0, ks[0],
-                         ks[1], st.shared, st.run, w, (U, Y, E, V, R, RN))  # fmt: skip
-        else:  # the same source in Python, sample by sample
-            view = make_view_py(st.shared, st.run, w)
-            for k in range(n):
-                t, s = self.t[k], self.states[k]
-                if st.sampled:
-                    j = min(int(np.floor(t / Ts + 1e-9)), self.holds.shape[0] - 1)
-                    w.held[:] = self.holds[j, :, 0]
-                loop_rhs_py(float(t), s, np.empty(s.size), pl.f_into, pl.h_into, view)
-                U[k], Y[k], E[k], V[k] = w.u, w.y, w.e, w.v
-                R[k], RN[k] = np.array([sc_reference(st, t, c, view) for c in range(nch)]).T
         out = {"t": self.t}
         for i, name in enumerate(pl.states):
             out[name] = self.states[:, i]
@@ -172,11 +212,12 @@ class SimulationResult:
 
     def to_csv(self) -> str:
         """The signals as CSV text: a header of signal names (``t`` first), one row per
-        recorded sample, every value as ``repr`` (round-trips exactly)."""
+        recorded sample, every value as ``repr`` (round-trips exactly); names quoted where they
+        hold a comma, a quote or a line break (``dobadrc._csv``)."""
+        from .. import _csv
+
         sig = self.signals()
-        table = np.column_stack(list(sig.values()))
-        lines = [",".join(sig)] + [",".join(repr(float(v)) for v in row) for row in table]
-        return "\n".join(lines) + "\n"
+        return _csv.table(list(sig), np.column_stack(list(sig.values())).tolist())
 
     def to_pandas(self):
         """The signals as a :class:`pandas.DataFrame` indexed by time (needs pandas)."""

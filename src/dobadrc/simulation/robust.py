@@ -57,6 +57,21 @@ def scale_interval(stable, lo=1e-3, hi=1e3, step=5e-3, rtol=1e-10) -> tuple:
     return ends[0], ends[1]
 
 
+NO_OPERATING_POINT = (
+    "the loop has no operating point to linearise at: no rest state of the plant holds its "
+    "outputs at the references' final values (none found from x0 with the holding inputs "
+    "solved for); give the plant an equilibrium (Plant.from_functions(..., equilibrium=...)) "
+    "or references that end where the plant can rest"
+)
+
+
+def _require_operating_point(scenario) -> None:
+    from .stability import operating_point
+
+    if operating_point(build(scenario)) is None:
+        raise ValueError(NO_OPERATING_POINT)
+
+
 def _stable(scenario) -> bool:
     a = spectral_abscissa(build(scenario))
     return bool(a < 0) and not math.isnan(a)
@@ -69,6 +84,7 @@ def beta_scale_interval(scenario, channel: str | None = None, **kw) -> dict:
     For one channel, ``1 / beta_scale_max`` and ``1 / beta_scale_min`` are that loop's lower
     and upper gain margins with the other loops closed (``gain_margin_lower``/``_upper``).
     """
+    _require_operating_point(scenario)
     if channel is None:
         lo, hi = scale_interval(lambda s: _stable(scenario.with_channels(beta_scale=s)), **kw)
         return {"beta_scale_min": lo, "beta_scale_max": hi}

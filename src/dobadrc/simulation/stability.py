@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["linearised_loop", "operating_point", "spectral_abscissa"]
+__all__ = ["holding_rest", "linearised_loop", "operating_point", "spectral_abscissa"]
 
 
 def _quiet(sh):
@@ -49,15 +49,69 @@ def _equilibrium(pl, y, p, driven):
     return _EQ_CACHE[key][1]
 
 
+def holding_rest(pl, y, p, driven, t=0.0):
+    """A rest state of a plant without an equilibrium solver: ``(x, u)`` with ``f(t, x, u) =
+    0`` and the channels' outputs at ``y`` (``NaN`` entries free), solving for the states
+    and the holding inputs of the ``driven`` inputs together (``scipy.optimize.root`` from
+    ``x0`` and ``u = 0``; the other inputs at 0), or ``None`` where no such point is found
+    (residual above 1e-9 of the equations' scale)."""
+    from scipy import optimize
+
+    outs = [i for i in range(pl.ny) if np.isfinite(y[i])]
+    driven = list(dict.fromkeys(driven))
+    nx = pl.nx
+    if len(outs) != len(driven):
+        return None
+
+    def split(z):
+        u = np.zeros(pl.nu)
+        u[driven] = z[nx:]
+        return z[:nx], u
+
+    def residual(z):
+        x, u = split(z)
+        return np.concatenate([pl.f(t, x, u, p), pl.h(t, x, u, p)[outs] - y[outs]])
+
+    z0 = np.concatenate([pl.x0, np.zeros(len(driven))])
+    with np.errstate(all="ignore"):
+        sol = optimize.root(residual, z0, method="hybr", options={"xtol": 1e-13})
+        r = residual(sol.x)
+    scale = 1.0 + float(np.max(np.abs(y[outs]), initial=0.0)) + float(np.max(np.abs(sol.x)))
+    if not np.all(np.isfinite(r)) or float(np.max(np.abs(r))) > 1e-9 * scale:
+        return None
+    return split(sol.x)
+
+
 def _t_settled(setup) -> float:
     ends = [max(ch.reference.breaks(), default=0.0) for ch in setup.scenario.channels]
     return float(max(ends)) + 1.0
 
 
+def _controllers_at(setup, s, x, u):
+    """``(s, holds)`` with the plant at ``x`` and each controller in the steady state that
+    gives its channel's holding input ``u[input]``."""
+    sc = setup.scenario
+    off = setup.run.off
+    s[: sc.plant.nx] = x
+    holds = []
+    for c, (lin, ch) in enumerate(zip(setup.systems, sc.channels, strict=True)):
+        iu = lin.index("u")
+        cr = lin.C[iu]
+        M = np.vstack([lin.A + np.outer(lin.B[:, 1], cr), cr[None, :]])
+        rhs = np.zeros(lin.nstates + 1)
+        rhs[-1] = u[ch.input]
+        s[off[c] : off[c + 1]] = np.linalg.lstsq(M, rhs, rcond=None)[0]
+        holds.append(float(cr @ s[off[c] : off[c + 1]]))
+    return s, np.array(holds)
+
+
 def operating_point(setup, result=None):
     """``(s_op, holds)``: the loop's rest state and the channels' steady inputs, or ``None``.
 
-    ``holds[c]`` is channel ``c``'s controller output there (the feedforward is zero).
+    ``holds[c]`` is channel ``c``'s controller output there (the feedforward is zero).  The
+    plant's rest state is its ``equilibrium``; without one, the run's final state (given a
+    ``result``) or, without a run, the rest state with the holding inputs solved for
+    (:func:`holding_rest`: gravity, a preloaded spring).
     """
     sc = setup.scenario
     pl = sc.plant
@@ -65,25 +119,18 @@ def operating_point(setup, result=None):
     off = run.off
     s = np.zeros(run.ns)
     finals = [getattr(ch.reference, "final", np.nan) for ch in sc.channels]
-    if pl.equilibrium is not None and np.all(np.isfinite(finals)):
+    if np.all(np.isfinite(finals)) and (pl.equilibrium is not None or result is None):
         y = np.full(pl.ny, np.nan)
         for ch, v in zip(sc.channels, finals, strict=True):
             y[ch.output] = v
-        eq = _equilibrium(pl, y, run.p, tuple(ch.input for ch in sc.channels))
+        driven = tuple(ch.input for ch in sc.channels)
+        # the plant's equilibrium; without one and no run to take the final state of, the
+        # rest state with the holding inputs solved for
+        eq = (_equilibrium(pl, y, run.p, driven) if pl.equilibrium is not None
+              else holding_rest(pl, y, run.p, driven))  # fmt: skip
         if eq is None:
             return None
-        x, u = eq
-        s[: pl.nx] = x
-        holds = []
-        for c, (lin, ch) in enumerate(zip(setup.systems, sc.channels, strict=True)):
-            iu = lin.index("u")
-            cr = lin.C[iu]
-            M = np.vstack([lin.A + np.outer(lin.B[:, 1], cr), cr[None, :]])
-            rhs = np.zeros(lin.nstates + 1)
-            rhs[-1] = u[ch.input]
-            s[off[c] : off[c + 1]] = np.linalg.lstsq(M, rhs, rcond=None)[0]
-            holds.append(float(cr @ s[off[c] : off[c + 1]]))
-        return s, np.array(holds)
+        return _controllers_at(setup, s, *eq)
     if result is None or not result.completed:
         return None
     s = result.final_state.copy()

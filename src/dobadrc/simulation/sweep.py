@@ -19,6 +19,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import _csv
+from .._files import check_target, temp_prefix
 from .arrays import build
 from .budget import check_sweep
 from .engines import ENGINES, run_batch, simulate
@@ -36,7 +38,7 @@ __all__ = [
 ]
 
 BASE_COLUMNS = ("scheme", "beta_scale")
-RESULT_COLUMNS = ("stable", "status", "t_end", "spectral_abscissa")
+RESULT_COLUMNS = ("stable", "status", "t_end", "spectral_abscissa", "tracked")
 
 
 @dataclass(frozen=True)
@@ -156,9 +158,9 @@ def _row(point: SweepPoint, res, param_names, extra) -> dict:
         row[nm] = point.params.get(nm, float("nan"))
     if point.sample >= 0:
         row["sample"] = point.sample
-    for name in res.channel_names:
+    for name in res.channel_names:  # up to t_end; summaries rank completed, stable runs only
         row[f"ISE_{name}"] = res.ISE(name)
-    row.update(stable=res.stable, status=res.status, t_end=res.t_end)
+    row.update(tracked=res.tracked, stable=res.stable, status=res.status, t_end=res.t_end)
     row["spectral_abscissa"] = res.spectral_abscissa
     if extra is not None:
         row.update(extra(res))
@@ -176,18 +178,9 @@ def point_scenario(scenario, point: SweepPoint):
 
 
 def csv_line(row, columns) -> str:
-    """One CSV line of ``row``'s ``columns``: booleans as true/false, floats exactly (shortest
-    repr of the double, also for numpy scalars), other values as text without commas."""
-    out = []
-    for c in columns:
-        v = row.get(c, "")
-        if isinstance(v, (bool, np.bool_)):
-            out.append("true" if v else "false")
-        elif isinstance(v, (float, np.floating)):
-            out.append(repr(float(v)))
-        else:
-            out.append(str(v).replace(",", ";"))
-    return ",".join(out)
+    """One CSV record of ``row``'s ``columns`` (``dobadrc._csv``: quoted where needed,
+    booleans as true/false, floats exactly), without its line break."""
+    return _csv.line([row.get(c, "") for c in columns])[:-1]
 
 
 @dataclass
@@ -210,6 +203,16 @@ class SweepJob:
     columns_extra: tuple = ()
     threads: int | None = None
 
+    def __post_init__(self):
+        taken = set(self.columns(True)) - set(self.param_names)
+        taken |= {"run_key"}
+        for n in dict.fromkeys((*self.param_names, *self.scenario.plant.param_names)):
+            if n in taken or n.startswith("ISE_"):
+                raise ValueError(
+                    f"plant parameter {n!r} has the name of a result column of the sweep's "
+                    f"rows ({', '.join(sorted(taken))}, ISE_<channel>): rename the parameter"
+                )
+
     def columns(self, with_sample: bool) -> list:
         """The CSV columns of this job's rows."""
         cols = list(BASE_COLUMNS) + list(self.param_names)
@@ -227,6 +230,7 @@ class SweepJob:
             threads = self.threads or numba.config.NUMBA_NUM_THREADS
             numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
             results = _fast_batch(self.scenario, points, self.rtol, self.atol)
+            _name_plant_error(self.scenario, points, results, self.rtol, self.atol)
         else:
             results = [
                 simulate(point_scenario(self.scenario, p), "reference", False, self.rtol, self.atol)
@@ -332,13 +336,17 @@ def run_sweep(
         todo = list({store.key_of(i): i for i in todo}.values())  # a run once, however named
     size = chunk or default_chunk(engine, workers)
     parts = [todo[k : k + size] for k in range(0, len(todo), size)]
-    tmp = csv_path + ".partial" if csv_path else None
+    tmp = None
+    if csv_path:
+        check_target(csv_path)  # before any run: never a link, a FIFO, an input or a store
+        folder, base = os.path.split(csv_path)
+        tmp = os.path.join(folder, temp_prefix("partial") + base)
     skipped = len(points) - len(todo)
     label = f"sweep ({engine}" + (f"; {skipped} runs already stored)" if skipped else ")")
     bar = Progress(len(todo), label, progress)
     with contextlib.closing(bar), open(tmp, "w") if tmp else contextlib.nullcontext() as fh:
         if fh:
-            fh.write(",".join(columns) + "\n")
+            fh.write(_csv.line(columns))
         chunks = [[points[i] for i in part] for part in parts]
         for c, new in (executor or InProcess()).map(job, chunks):
             done = list(zip(parts[c], new, strict=True))
@@ -357,10 +365,25 @@ def run_sweep(
         store.finish()
     if tmp:
         with open(tmp, "w") as fh:  # complete: in the order of the points
-            fh.write(",".join(columns) + "\n")
+            fh.write(_csv.line(columns))
             fh.write("".join(csv_line(r, columns) + "\n" for r in rows))
         os.replace(tmp, csv_path)
     return rows
+
+
+def _name_plant_error(scenario, points, results, rtol, atol) -> None:
+    """Raise the plant's own error (:class:`~dobadrc.plants.PlantError`) where the first run
+    of a chunk that stopped as a raising compiled plant does (step size underflow with a
+    finite state) is replayed in Python and raises; the sweep then ends with that one line,
+    every chunk committed before kept.  One replay per chunk at most
+    (:func:`~dobadrc.simulation.engines.raise_plant_error`)."""
+    from .engines import raise_plant_error
+
+    if not (scenario.plant.compiled and scenario.plant.python_code):
+        return
+    for p, r in zip(points, results, strict=True):
+        if raise_plant_error(point_scenario(scenario, p), r, rtol, atol):
+            return  # replayed once, and the plant raised nothing: no more replays
 
 
 def _fast_batch(scenario, points, rtol, atol):
