@@ -16,7 +16,7 @@ import hashlib
 
 import numpy as np
 
-__all__ = ["stable_njit", "stable_uuid"]
+__all__ = ["dependency_digest", "stable_njit", "stable_uuid"]
 
 
 def _digest(value) -> str:
@@ -33,6 +33,75 @@ def _digest(value) -> str:
     if code is not None:  # a plain function: its name and bytecode
         return f"{value.__module__}.{value.__qualname__}:{hashlib.sha256(code.co_code).hexdigest()}"
     return type(value).__qualname__
+
+
+def _source(fn) -> str:
+    import inspect
+
+    try:
+        return inspect.getsource(fn)
+    except (OSError, TypeError):  # no source file (typed at a prompt): the bytecode and names
+        code = fn.__code__
+        return code.co_code.hex() + repr(code.co_names) + repr(code.co_consts)
+
+
+def _names_read(code) -> set:
+    names = set(code.co_names)
+    for c in code.co_consts:
+        if hasattr(c, "co_names"):  # nested functions, comprehensions
+            names |= _names_read(c)
+    return names
+
+
+def dependency_digest(fn) -> str:
+    """A hash of everything the compiled code of ``fn`` depends on: its source, the module
+    globals it reads (values of numbers, strings, arrays and tuples; the source of the
+    functions and numba dispatchers it calls, followed recursively; a module's name and
+    version), the contents of its closure, and the numba and dobadrc versions.
+
+    numba compiles a global's value into the code as a constant, so a plant whose cache key
+    held the source of ``f`` alone kept returning the old result after ``GAIN = 1.0`` became
+    ``5.0`` in its file, or a helper's body changed.
+    """
+    import numba
+
+    from . import __version__
+
+    parts = [f"numba {numba.__version__}", f"dobadrc {__version__}"]
+    seen: set = set()
+
+    def visit(f):
+        f = getattr(f, "py_func", f)  # a dispatcher: its Python function
+        if id(f) in seen or getattr(f, "__code__", None) is None:
+            return
+        seen.add(id(f))
+        parts.append(f"{getattr(f, '__module__', '')}.{f.__qualname__}:{_source(f)}")
+        for c in f.__closure__ or ():
+            try:
+                v = c.cell_contents
+            except ValueError:  # an empty cell
+                continue
+            value(v)
+        g = getattr(f, "__globals__", {})
+        for name in sorted(_names_read(f.__code__)):
+            if name in g:
+                parts.append(f"global {name}")
+                value(g[name])
+
+    def value(v):
+        if hasattr(v, "__code__") or hasattr(v, "py_func"):
+            visit(v)
+        elif isinstance(v, type(numba)):  # a module: its name and version
+            parts.append(f"module {v.__name__} {getattr(v, '__version__', '')}")
+        elif isinstance(v, tuple | list):
+            parts.append(f"{type(v).__name__}[{len(v)}]")
+            for x in v:
+                value(x)
+        else:
+            parts.append(_digest(v) if not isinstance(v, type) else v.__qualname__)
+
+    visit(fn)
+    return hashlib.sha256("\n".join(parts).encode()).hexdigest()
 
 
 def stable_uuid(fn, options: dict, extra: str = "") -> str:

@@ -2,7 +2,7 @@
 library (the paper's crane with its DC motors, a pendulum, a DC motor, a two-mass drive and
 the integrator chain).  Plants know nothing of controllers or engines."""
 
-from .base import Plant, PlantCompileWarning
+from .base import Plant, PlantCompileWarning, PlantError
 from .crane import (
     PARAM_NAMES,
     CraneParams,
@@ -27,6 +27,7 @@ __all__ = [
     "PARAM_NAMES",
     "Plant",
     "PlantCompileWarning",
+    "PlantError",
     "chain",
     "crane_accelerations",
     "crane_plant",

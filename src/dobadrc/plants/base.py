@@ -19,85 +19,23 @@ library (:mod:`dobadrc.plants`).
 
 from __future__ import annotations
 
-import hashlib
-import inspect
+import functools
 import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Plant", "PlantCompileWarning", "as_pointer", "kernel_signature"]
+from ._kernels import _cfunc, _compile_functions, as_pointer, kernel_signature
+
+__all__ = ["Plant", "PlantCompileWarning", "PlantError", "as_pointer", "kernel_signature"]
 
 
 class PlantCompileWarning(UserWarning):
     """A plant's functions do not compile with numba: the reference engine will run it."""
 
 
-def _signature():
-    from numba import types
-
-    P = types.CPointer(types.float64)
-    return types.void(types.float64, P, P, P, P)
-
-
-_SIGNATURE = []
-
-
-def kernel_signature():
-    """``void(t, x*, u*, p*, out*)``: the numba signature of compiled plant functions (built
-    on first use, so that importing dobadrc.plants does not import numba's typing)."""
-    if not _SIGNATURE:
-        _SIGNATURE.append(_signature())
-    return _SIGNATURE[0]
-
-
-def as_pointer(a):
-    """In Python: ``a`` as a flat view (indexing ``a[i]`` as compiled code indexes the
-    pointer); in compiled code: the data pointer of the (C-contiguous) array ``a``."""
-    return np.ravel(a)
-
-
-def _register_pointer_overload():
-    from numba.extending import intrinsic, overload
-
-    @intrinsic
-    def _data_ptr(typingctx, a):
-        from numba import types
-
-        def codegen(context, builder, signature, args):
-            return context.make_array(signature.args[0])(context, builder, args[0]).data
-
-        return types.CPointer(a.dtype)(a), codegen
-
-    @overload(as_pointer)
-    def _ol(a):
-        def impl(a):
-            return _data_ptr(a)
-
-        return impl
-
-
-_register_pointer_overload()
-
-
-def _cfunc(fn):
-    import numba
-
-    return numba.cfunc(kernel_signature(), cache=True, error_model="numpy")(fn)
-
-
-def _adapter(fn, nx, nu, npar, nout, key):
-    """C callback around a jitted ``fn(t, x, u, p) -> array`` (``key``: its source hash)."""
-    from numba import carray
-
-    def adapted(t, xp, up, pp, outp):
-        if len(key) == 0:  # keeps the source hash in the cache key of this closure
-            return
-        r = fn(t, carray(xp, nx), carray(up, nu), carray(pp, npar))
-        for i in range(nout):
-            outp[i] = r[i]
-
-    return _cfunc(adapted)
+class PlantError(ValueError):
+    """A plant's own function raised: its message and the time [s] it happened."""
 
 
 def _names(kind, names, n):
@@ -155,6 +93,7 @@ class Plant:
     description: str = ""
     _kernels: tuple = field(default=None, repr=False)
     _factory: object = field(default=None, repr=False)
+    _python: bool = field(default=False, repr=False)
 
     def __post_init__(self):
         self.states = _names("states", self.states, len(self.states))
@@ -186,6 +125,12 @@ class Plant:
         return state
 
     # ------------------------------------------------------------------ sizes and lookup
+    @property
+    def python_code(self) -> bool:
+        """Whether ``f``/``h`` are a user's Python functions (:meth:`from_functions`): a
+        run the compiled form stops early is rerun in Python to name their error."""
+        return self._python
+
     @property
     def nx(self) -> int:
         """Number of states."""
@@ -302,7 +247,7 @@ class Plant:
                 raise ValueError(f"plant {what} must be callable (t, x, u, p) -> array")
             try:
                 v = np.asarray(fn(0.0, xt.copy(), np.zeros(nu), p.copy()), dtype=float)
-            except Exception as exc:
+            except (Exception, SystemExit) as exc:
                 raise ValueError(f"plant {what}(t, x, u, p) failed at x0: {exc}") from exc
             if v.shape != (n,):
                 raise ValueError(
@@ -310,10 +255,18 @@ class Plant:
                 )
 
         def f_into(t, x, u, pp, out):
-            out[:nx] = f(t, np.asarray(x[:nx]), np.asarray(u[:nu]), pp)
+            try:
+                out[:nx] = f(t, np.asarray(x[:nx]), np.asarray(u[:nu]), pp)
+            except (Exception, SystemExit) as exc:  # sys.exit() in a plant ends no command
+                raise PlantError(f"plant {name!r}: f raised {type(exc).__name__}: {exc} "
+                                 f"(at t = {float(t):.6g} s)") from exc  # fmt: skip
 
         def h_into(t, x, u, pp, out):
-            out[:ny] = h(t, np.asarray(x[:nx]), np.asarray(u[:nu]), pp)
+            try:
+                out[:ny] = h(t, np.asarray(x[:nx]), np.asarray(u[:nu]), pp)
+            except (Exception, SystemExit) as exc:
+                raise PlantError(f"plant {name!r}: h raised {type(exc).__name__}: {exc} "
+                                 f"(at t = {float(t):.6g} s)") from exc  # fmt: skip
 
         plant = cls(
             name,
@@ -329,6 +282,7 @@ class Plant:
             equilibrium=equilibrium,
             compiled=False,
         )
+        plant._python = True
         if compile:
             try:
                 ks = _compile_functions(f, h, nx, nu, p.size, ny)
@@ -344,6 +298,9 @@ class Plant:
             else:
                 plant.compiled = True
                 plant._kernels = ks
+                # where the plant is unpickled (a Dask worker), the kernels are rebuilt from
+                # f and h, not from the adapters made here
+                plant._factory = functools.partial(_compile_functions, f, h, nx, nu, p.size, ny)
         else:
             plant.why_not_compiled = "compile=False"
         return plant
@@ -384,26 +341,3 @@ class Plant:
             name=name or sys.name,
             compile=compile,
         )
-
-
-def _compile_functions(f, h, nx, nu, npar, ny):
-    import numba
-
-    from .._numba import stable_njit
-
-    out = []
-    for fn, n in ((f, nx), (h, ny)):
-        is_disp = isinstance(fn, numba.core.dispatcher.Dispatcher)
-        py = fn.py_func if is_disp else fn
-        try:
-            src = inspect.getsource(py)
-        except (OSError, TypeError):  # no source file (typed at a prompt): the bytecode
-            code = getattr(py, "__code__", None)  # (a code object's repr holds its address)
-            src = code.co_code.hex() + repr(code.co_names) if code is not None else repr(fn)
-        key = hashlib.sha256(src.encode()).hexdigest()
-        # a dispatcher made here gets a uuid that is the same in every process, so that the
-        # adapter closing over it hits numba's disk cache (dobadrc._numba); a dispatcher the
-        # user made keeps its own (random) one: its adapter compiles once per process
-        jf = fn if is_disp else stable_njit(extra=key, cache=True)(fn)
-        out.append(_adapter(jf, nx, nu, npar, n, key))
-    return tuple(out)

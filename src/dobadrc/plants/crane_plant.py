@@ -24,7 +24,8 @@ import functools
 
 import numpy as np
 
-from .base import Plant, _cfunc
+from ._kernels import _cfunc
+from .base import Plant
 from .crane import (
     P_G,
     P_K,

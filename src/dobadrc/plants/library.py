@@ -17,7 +17,9 @@ import math
 
 import numpy as np
 
-from .base import Plant, _cfunc
+from .._validation import MAX_ORDER
+from ._kernels import _cfunc
+from .base import Plant
 from .lti import linear_equilibrium
 
 __all__ = ["chain", "dc_motor", "pendulum", "two_mass", "BUILTIN"]
@@ -185,7 +187,7 @@ def _chain_functions(n: int):
 
 #: highest order of :func:`chain`: at n = 25 the DOB+ADRC sensitivities (degree 75) already
 #: exceed the rounding bound of :func:`dobadrc.analysis.frequency.evaluate_checked`
-MAX_CHAIN_ORDER = 20
+MAX_CHAIN_ORDER = MAX_ORDER
 
 
 def chain(n: int = 2, beta: float = 1.0, x0=None) -> Plant:

@@ -39,7 +39,7 @@ def _lti_functions(nx: int, nu: int, ny: int):
 
 @functools.cache
 def _lti_kernels(nx, nu, ny):
-    from .base import _cfunc
+    from ._kernels import _cfunc
 
     f, h = _lti_functions(nx, nu, ny)
     return _cfunc(f), _cfunc(h)
