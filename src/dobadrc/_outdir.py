@@ -9,11 +9,13 @@ ends, however it ends, so a killed run never blocks the next one.
 from __future__ import annotations
 
 import contextlib
-import glob
 import os
 import shutil
+import tempfile
 
-__all__ = ["LOCK_NAME", "locked_output"]
+from ._files import check_target, remove_leftovers, temp_prefix
+
+__all__ = ["LOCK_NAME", "locked_output", "output_folder"]
 
 LOCK_NAME = ".dobadrc.lock"
 
@@ -23,10 +25,12 @@ def locked_output(out_dir: str, stale=()):
     """Create ``out_dir`` if needed and hold its lock for the ``with`` block.
 
     Raises ``ValueError`` (one line) if the folder cannot be created or another dobadrc run
-    holds it.  Once locked, leftovers of interrupted runs (``.partial-*`` folders,
-    ``*.partial`` files, ``.tmp-*`` files) are removed, and so are the files named in
-    ``stale`` (this run's outputs of an earlier run, which must not sit beside new partial
-    results).
+    holds it.  Once locked, the temporary files and folders of dobadrc runs that have ended
+    are removed (:func:`dobadrc._files.remove_leftovers`: only names with dobadrc's mark),
+    and so are the files named in ``stale`` (this run's outputs of an earlier run, which
+    must not sit beside new partial results), each checked first
+    (:func:`dobadrc._files.check_target`: an input of the command, a store, a link or a FIFO
+    there is refused, not removed).
     """
     import fcntl
 
@@ -46,14 +50,41 @@ def locked_output(out_dir: str, stale=()):
             ) from None
         os.ftruncate(fd, 0)
         os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
-        for path in glob.glob(os.path.join(out_dir, ".partial-*")):
-            shutil.rmtree(path, ignore_errors=True)
-        leftovers = glob.glob(os.path.join(out_dir, "*.partial"))
-        leftovers += glob.glob(os.path.join(out_dir, ".tmp-*"))
-        leftovers += [os.path.join(out_dir, n) for n in stale]
-        for path in leftovers:
+        remove_leftovers(out_dir)  # only dobadrc's own, of processes that have ended
+        for name in stale:
+            path = os.path.join(out_dir, name)
+            check_target(path)  # never an input, a store, a link or a FIFO
             if os.path.isfile(path):
                 os.remove(path)
         yield out_dir
     finally:
         os.close(fd)  # releases the lock
+
+
+@contextlib.contextmanager
+def output_folder(out_dir: str, names):
+    """Yield a partial folder inside ``out_dir``; on success move ``names`` from it into
+    ``out_dir`` (removing any of them an earlier run left that this run did not write).
+
+    The folder is locked for the run (a second run into it is refused) and the partial
+    folder (``.dobadrc-partial-<pid>-...``) is removed in every case, so an interrupted run
+    never leaves half a result, nor stale files beside new ones.
+    """
+    with locked_output(out_dir):
+        for name in names:
+            check_target(os.path.join(out_dir, name))  # before any work: refused up front
+        try:
+            tmp = tempfile.mkdtemp(prefix=temp_prefix("partial"), dir=out_dir)
+        except OSError as exc:
+            raise ValueError(f"cannot write to output folder {out_dir}: {exc.strerror}") from None
+        try:
+            yield tmp
+            for name in names:
+                src = os.path.join(tmp, name)
+                dst = os.path.join(out_dir, name)
+                if os.path.exists(src):
+                    os.replace(src, dst)
+                elif os.path.isfile(dst):
+                    os.remove(dst)  # a stale file from an earlier run
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)

@@ -11,7 +11,8 @@ import numbers
 
 import numpy as np
 
-__all__ = ["check_order", "check_positive", "check_open_unit", "check_finite", "check_nonzero"]
+__all__ = ["MAX_ORDER", "check_order", "check_positive", "check_open_unit", "check_finite",
+           "check_nonzero"]  # fmt: skip
 
 
 def check_finite(value, name: str) -> np.ndarray:
@@ -22,12 +23,20 @@ def check_finite(value, name: str) -> np.ndarray:
     return arr
 
 
+#: the highest order whose design polynomials (coefficients up to ~w^n) evaluate in double
+MAX_ORDER = 20
+
+
 def check_order(n, name: str = "n") -> int:
-    """Plant order: an integer >= 1 (a float with integral value is accepted)."""
+    """Plant order: an integer in ``1..MAX_ORDER`` (a float with integral value is
+    accepted; 2.9 is not)."""
     if isinstance(n, bool) or not isinstance(n, numbers.Real):
         raise ValueError(f"{name} must be an integer >= 1 (got {n!r})")
     if not math.isfinite(float(n)) or float(n) != int(n) or int(n) < 1:
         raise ValueError(f"{name} must be an integer >= 1 (got {n!r})")
+    if int(n) > MAX_ORDER:
+        raise ValueError(f"{name} must be <= {MAX_ORDER} (got {n!r}): the design polynomials "
+                         "of higher orders cannot be evaluated in double precision")  # fmt: skip
     return int(n)
 
 

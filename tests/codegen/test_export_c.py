@@ -174,7 +174,7 @@ def test_readme_float_error_estimates(ts, scheme, channel, printed, digits):
     from dobadrc.codegen import float_error_bound
     from dobadrc.experiments.crane import CraneScenario
     from dobadrc.simulation import build
-    from dobadrc.simulation.engines import discrete_controllers
+    from dobadrc.simulation.reference_engine import discrete_controllers
 
     dc = discrete_controllers(build(CraneScenario(sample_time=ts).to_scenario(scheme)))[channel]
     assert abs(float_error_bound(dc) - printed) <= digits

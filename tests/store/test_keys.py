@@ -111,3 +111,72 @@ def test_a_users_plant_function_is_keyed_by_its_code_and_globals(tmp_path):
     assert keys[0] == keys[1] != keys[2]  # a global the function reads is part of its key
     text = json.dumps(canonical(load_config(str(tmp_path / "c.toml")).plant))
     assert "dobadrc_user_plant.rhs" in text  # the wrapped user function, not only our wrapper
+
+
+def _perturbed_fields():
+    """Every field of a run's specification with a changed (valid) value: a field added to
+    Channel, Scenario or SolverSettings without an entry here fails the completeness check."""
+    import dataclasses
+
+    from dobadrc import Channel, Constant, Scenario, SolverSettings, Step
+    from dobadrc.design import LESOTuning
+
+    chan = {
+        "output": 1, "input": 1, "order": 3, "scheme": "roeso_adrc",
+        "beta": math.nextafter(1.0, 2.0), "tuning": (2.0, 1.0, 0.2), "eps_on": "controller",
+        "reference": Constant(0.5), "feedforward": False, "beta_scale": 0.9,
+        "sample_time": 0.01, "discretization": "zoh", "limit": 5.0, "rate_limit": 50.0,
+        "delay": True, "observer_input": "command", "name": "other",
+        "tracking_band": 0.1, "controller": None,
+    }  # fmt: skip
+    solver = {"rtol": 1e-9, "atol": 1e-9, "output_dt": 0.02, "max_steps": 999, "norm_size": 7}
+    scen = {"disturbances": (Step(0, 1.0, 2.0),), "t_final": 4.0, "params": {"k": 2.0},
+            "x0": [0.1, 0.0], "name": "renamed"}  # fmt: skip
+    fields = {f.name for f in dataclasses.fields(Channel)}
+    assert set(chan) == fields, fields ^ set(chan)
+    assert set(solver) == {f.name for f in dataclasses.fields(SolverSettings)}
+    scen_fields = {f.name for f in dataclasses.fields(Scenario)} - {"plant", "channels",
+                                                                     "solver"}  # fmt: skip
+    assert set(scen) == scen_fields, scen_fields ^ set(scen)
+    return chan, solver, scen, LESOTuning
+
+
+def test_every_field_of_a_scenario_changes_the_key():
+    from dobadrc import Channel, Scenario, SolverSettings, crane_plant
+
+    chan, solver, scen, _ = _perturbed_fields()
+    plant = crane_plant()  # two inputs and two outputs: output and input can change
+    base_ch = Channel(output=0, input=0, order=2, scheme="dob_adrc", beta=1.0,
+                      tuning=(1.0, 1.0, 0.25))  # fmt: skip
+    ref = Scenario(plant, (base_ch,), t_final=2.0)
+    key = base_digest(_job(ref))
+    seen = {key}
+    for name, value in chan.items():
+        if name == "controller":  # a user-built controller replaces scheme, beta and tuning
+            from dobadrc.design import design_from_paper
+
+            ch = Channel(output=0, input=0, controller=design_from_paper(
+                "dob_adrc", 2, 1.0, 1.0, 1.0, 0.25))  # fmt: skip
+        elif name == "order":
+            ch = base_ch.replace(order=3, tuning=(1.0, 1.0, 0.25))
+        elif name in ("limit", "rate_limit", "delay", "discretization", "observer_input"):
+            ch = base_ch.replace(sample_time=0.01, **{name: value})  # sampled-data settings
+            k0 = base_digest(_job(ref.replace(channels=(base_ch.replace(sample_time=0.01),))))
+            assert base_digest(_job(ref.replace(channels=(ch,)))) != k0, name
+        else:
+            ch = base_ch.replace(**{name: value})
+        k = base_digest(_job(ref.replace(channels=(ch,))))
+        assert k not in seen, f"channel.{name} does not change the run key"
+        seen.add(k)
+    for name, value in solver.items():
+        k = base_digest(_job(ref.replace(solver=SolverSettings(**{name: value}))))
+        assert k not in seen, f"solver.{name} does not change the run key"
+        seen.add(k)
+    for name, value in scen.items():
+        if name == "params":
+            value = {plant.param_names[0]: 1.5 * float(plant.params[0])}
+        if name == "x0":
+            value = [0.1] + [0.0] * (plant.nx - 1)
+        k = base_digest(_job(ref.replace(**{name: value})))
+        assert k not in seen, f"scenario.{name} does not change the run key"
+        seen.add(k)

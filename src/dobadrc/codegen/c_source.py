@@ -37,9 +37,11 @@ C_KEYWORDS = frozenset(
 
 def check_c_name(name: str) -> str:
     """``name`` if it is a valid C identifier that is not a keyword (else ValueError)."""
-    if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", name):
-        raise ValueError(f"--name must be a C identifier ([A-Za-z_][A-Za-z0-9_]*), got {name!r}")
-    if name in C_KEYWORDS or name.startswith("__"):
+    if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z][A-Za-z0-9_]*", name):
+        # a leading underscore makes NAME_init & co. reserved identifiers (C99 7.1.3)
+        raise ValueError(f"--name must be a C identifier starting with a letter "
+                         f"([A-Za-z][A-Za-z0-9_]*), got {name!r}")  # fmt: skip
+    if name in C_KEYWORDS:
         raise ValueError(f"--name {name!r} is a C keyword or a reserved identifier")
     if len(name) > 48:
         raise ValueError(f"--name must be at most 48 characters (got {len(name)})")

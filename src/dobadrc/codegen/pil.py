@@ -17,7 +17,7 @@ from __future__ import annotations
 import os
 
 from ..simulation import build, simulate
-from ..simulation.engines import discrete_controllers
+from ..simulation.reference_engine import discrete_controllers
 from .export import export_c, load_c_controller
 
 __all__ = ["channel_c_name", "compare_pil", "export_loop_controllers", "simulate_pil"]

@@ -11,7 +11,7 @@ from __future__ import annotations
 import contextlib
 import contextvars
 
-__all__ = ["LIMITS", "allow_large", "check_run", "check_sweep"]
+__all__ = ["LIMITS", "allow_large", "check_run", "check_samples", "check_sweep"]
 
 #: memory of one run's recorded signals [bytes], controller samples per run, runs per sweep
 LIMITS = {"memory_bytes": 2 * 2**30, "samples": 5e7, "runs": 2e6}
@@ -58,6 +58,15 @@ def check_run(t_final: float, output_dt: float, sample_time, n_states: int) -> N
                 f"sample_time = {sample_time:g} s over t_final = {t_final:g} s is {nk:.3g} "
                 f"controller samples per run (limit {LIMITS['samples']:.3g}) {_HINT}"
             )
+
+
+def check_samples(n: int, what: str) -> None:
+    """``ValueError`` when a study of ``n`` linearisations or runs (``what`` names it)
+    exceeds ``LIMITS["runs"]``."""
+    if _ALLOWED.get() or n <= LIMITS["runs"]:
+        return
+    raise ValueError(f"{what}: {n:,} samples (limit {LIMITS['runs']:,.0f}; each is a "
+                     f"linearisation or a run) {_HINT}")  # fmt: skip
 
 
 def check_sweep(n_runs: int) -> None:

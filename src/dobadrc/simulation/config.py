@@ -18,12 +18,20 @@ Contract (names kept, more may be added)::
     # schemes: "roeso_adrc", "dob_adrc", "leso_adrc", "pid" (n <= 2)
     feedforward = true; beta_scale = 1.0
     # sampled: sample_time, discretization, limit, rate_limit, delay, observer_input
+    tracking_band = 0.01           # the tracked verdict's band (default: 2 % of |r(T) - y(0)|)
     [channel.reference]
     kind = "bezier"                # initial, final, t0, tf, r | "constant": value
     [[disturbance]]
     input = 0; kind = "step"       # step: amplitude, time | sine: amplitude, omega, phase, start
                                    # spec: amplitude, step, step_time
     [solver]                       # rtol, atol, output_dt, max_steps
+
+A config is code where it names a Python file or module (``kind = "python"``): reading it
+imports that file or module and calls its functions, as running the file would.  Read a
+config from someone else as you would their script.  Modules of Python's standard library
+are refused (``module = "builtins"`` is not a plant).  ``[solver]``: ``rtol`` in
+``[1e-14, 1e-3]``, ``atol`` in ``(0, 1e-2]``; a channel's ``order`` is an integer
+``1..20``.
 
 Every error names the field (``channel[0].wn: ...``).  Every key, its type and default is
 in :mod:`dobadrc.simulation.config_schema`, which this parser checks against (and which the
@@ -40,6 +48,7 @@ import sys
 
 import numpy as np
 
+from .._files import protect
 from .._toml import read_toml
 from ..disturbances import Sine, SpecWaveform, Step
 from ..plants import BUILTIN, Plant
@@ -107,18 +116,35 @@ def _load_module(pl, base_dir):
         path = os.path.join(base_dir, path)
         if not os.path.isfile(path):
             raise _err("plant.file", f"{path} does not exist")
+        protect(path)  # an input of the running command: no writer replaces it
         name = "dobadrc_user_" + os.path.splitext(os.path.basename(path))[0]
         spec = importlib.util.spec_from_file_location(name, path)
         mod = importlib.util.module_from_spec(spec)
         sys.modules[name] = mod
         try:
-            spec.loader.exec_module(mod)
+            # the file's code run directly, not through importlib's loader: Ctrl-C during a
+            # slow plant import is then raised at once (the console script holds an
+            # interrupt back only inside the import machinery, where raising is unsafe)
+            with open(path, "rb") as fh:
+                code = compile(fh.read(), path, "exec")
+            exec(code, mod.__dict__)  # noqa: S102 - a config's plant file is code (module doc)
+        except SystemExit as exc:  # a plant file's sys.exit() ends no dobadrc command
+            raise _err("plant.file", f"{path} called sys.exit({exc.code!r}) while it was "
+                       "imported") from None  # fmt: skip
         except Exception as exc:
             raise _err("plant.file", f"{path} failed to import: {exc}") from None
         return mod
     if "module" in pl:
+        if not isinstance(pl["module"], str):
+            raise _err("plant.module", "must be a module name")
+        if pl["module"].split(".")[0] in sys.stdlib_module_names:
+            raise _err("plant.module", f"{pl['module']!r} is a module of Python's standard "
+                       "library, not a plant (a config's module is imported and run)")  # fmt: skip
         try:
             return importlib.import_module(pl["module"])
+        except SystemExit as exc:
+            raise _err("plant.module", f"{pl['module']!r} called sys.exit({exc.code!r}) while "
+                       "it was imported") from None  # fmt: skip
         except Exception as exc:
             raise _err("plant.module", f"cannot import {pl['module']!r}: {exc}") from None
     raise _err("plant", 'kind "python" needs file or module')
@@ -173,6 +199,10 @@ def _plant(pl, base_dir, need_inputs=1) -> Plant:
                 raise _err(f"plant.{key}", "missing (a list of rows)")
             mats.append(pl[key])
         mats.append(pl.get("D", []))
+        for key, m in zip("ABCD", mats, strict=True):  # numbers only: TOML true is not 1.0
+            for i, row in enumerate(m if isinstance(m, list) else [m]):
+                for j, v in enumerate(row if isinstance(row, list) else [row]):
+                    _number(v, f"plant.{key}[{i}][{j}]")
         try:
             return Plant.from_lti(tuple(mats), x0=x0, name=pl.get("name", "lti"))
         except (ValueError, TypeError) as exc:
@@ -275,7 +305,7 @@ def _channel(d, k):
                 raise _err(f"{f}.{key}", "must be a string")
             kw[key] = d[key]
     kw.setdefault("scheme", table("channel").default("scheme"))
-    for key in ("beta_scale", "sample_time", "rate_limit"):
+    for key in ("beta_scale", "sample_time", "rate_limit", "tracking_band"):
         if key in d:
             kw[key] = _number(d[key], f"{f}.{key}", positive=True)
     if "feedforward" in d:
@@ -358,6 +388,7 @@ def scenario_from_config(data: dict, base_dir: str = ".", plant: Plant | None = 
 
 def load_config(path: str) -> Scenario:
     """Read a configuration file (see module docstring); errors name the field or the line."""
+    protect(path)  # an input of the running command: no writer replaces it
     return scenario_from_config(read_toml(path), os.path.dirname(os.path.abspath(path)))
 
 

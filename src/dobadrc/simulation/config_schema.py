@@ -273,6 +273,12 @@ def config_tables() -> tuple:
                     "applied | command: what the observers read",
                     _field(ch, "observer_input"),
                 ),
+                ConfigKey(
+                    "tracking_band",
+                    "number > 0",
+                    "tracked: |e| within this over the last 10 % of the run [output units]",
+                    Note("2 % of |r(T) - y(0)|, or 0.02"),
+                ),
             ),
         ),
         ConfigTable(

@@ -69,6 +69,14 @@ def _plain(v):
     return v
 
 
+def ro_uri(path: str) -> str:
+    """The read-only URI of a store: ``immutable`` where its folder cannot be written (a
+    read-only file system: SQLite could not create the WAL's shared-memory file, and a
+    healthy store would read as damaged)."""
+    folder = os.path.dirname(os.path.abspath(path))
+    return f"file:{path}?mode=ro" + ("" if os.access(folder, os.W_OK) else "&immutable=1")
+
+
 def _check_file(path: str) -> None:
     """Refuse, without touching it, a path that is not a dobadrc store (or an empty file)."""
     if os.path.isdir(path):
@@ -83,7 +91,7 @@ def _check_file(path: str) -> None:
     if head != _HEADER:
         raise StoreError(f"--store {path} is not a dobadrc result store (not an SQLite file)")
     try:
-        con = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+        con = sqlite3.connect(ro_uri(path), uri=True)
         try:
             check = con.execute("PRAGMA quick_check").fetchone()[0]
             if not con.execute("SELECT COUNT(*) FROM sqlite_master").fetchone()[0]:
@@ -104,6 +112,25 @@ def _check_file(path: str) -> None:
     if info.get("schema") != SCHEMA:
         raise StoreError(f"--store {path} has store schema {info.get('schema')} (this dobadrc "
                          f"reads {SCHEMA})")  # fmt: skip
+
+
+def _lock_store(path: str) -> int:
+    """An exclusive ``flock`` on the store file for the sweep's lifetime (released by the
+    kernel however the process ends), so two sweeps never compute into one store at once."""
+    import fcntl
+
+    try:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+    except OSError as exc:
+        raise StoreError(f"cannot open --store {path}: {exc.strerror}") from None
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        os.close(fd)
+        raise StoreError(f"--store {path} is in use by another dobadrc sweep; wait for it "
+                         "(a rerun then computes only what is missing) or give another "
+                         "store") from None  # fmt: skip
+    return fd
 
 
 def open_store(path: str, description: dict | None = None, append: bool = False,
@@ -136,6 +163,7 @@ class ResultStore:
 
     def __init__(self, path, description=None, append=False, resume=False):
         _check_file(path)
+        self._lock = _lock_store(path)  # one sweep at a time writes a store
         self.path, self.description = path, dict(description or {})
         self.append, self.resume = append, resume
         self.skipped = self.computed = 0
@@ -152,23 +180,33 @@ class ResultStore:
                 self.con.execute("INSERT OR IGNORE INTO store_info VALUES ('created', ?)",
                                  (repr(time.time()),))  # fmt: skip
         except sqlite3.Error as exc:
+            os.close(self._lock)
             raise StoreError(f"cannot open --store {path}: {exc}") from None
 
     # -------------------------------------------------------------------------- plumbing
     @contextlib.contextmanager
     def _tx(self):
-        """One transaction (the connection runs in autocommit mode otherwise)."""
-        self.con.execute("BEGIN IMMEDIATE")
+        """One transaction (the connection runs in autocommit mode otherwise); a write that
+        fails (a full disk, a file system gone read-only) is one line, and every chunk
+        committed before it is kept."""
         try:
-            yield
-        except BaseException:
-            self.con.execute("ROLLBACK")
-            raise
-        self.con.execute("COMMIT")
+            self.con.execute("BEGIN IMMEDIATE")
+            try:
+                yield
+            except BaseException:
+                self.con.execute("ROLLBACK")
+                raise
+            self.con.execute("COMMIT")
+        except sqlite3.Error as exc:
+            with contextlib.suppress(sqlite3.Error):
+                self.con.execute("ROLLBACK")
+            raise StoreError(f"--store {self.path}: cannot write ({exc}); every chunk "
+                             "committed before is kept (rerun to resume)") from None  # fmt: skip
 
     def close(self) -> None:
-        """Close the connection (every commit is already on disk)."""
+        """Close the connection (every commit is already on disk) and release the lock."""
         self.con.close()
+        os.close(self._lock)
 
     def __enter__(self):
         return self

@@ -12,7 +12,8 @@ import sqlite3
 
 import numpy as np
 
-from .sqlite import StoreError, _check_file
+from .. import _csv
+from .sqlite import StoreError, _check_file, ro_uri
 
 __all__ = ["columns", "iter_rows", "load", "summary", "write_csv"]
 
@@ -23,7 +24,7 @@ def _connect(path: str):
     _check_file(path)
     if os.path.getsize(path) == 0:
         raise StoreError(f"{path} is empty: not a dobadrc result store")
-    return sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+    return sqlite3.connect(ro_uri(path), uri=True)
 
 
 def columns(path: str) -> list:
@@ -45,7 +46,11 @@ def iter_rows(path: str):
     try:
         q = "SELECT run_key, row FROM runs ORDER BY sweep_id, idx"
         for key, row in con.execute(q):
-            yield {**json.loads(row), "run_key": key}
+            try:
+                yield {**json.loads(row), "run_key": key}
+            except (json.JSONDecodeError, TypeError) as exc:
+                raise StoreError(f"{path}: the stored row of run {key} is damaged ({exc}); "
+                                 "the store was left as it is") from None  # fmt: skip
     finally:
         con.close()
 
@@ -71,7 +76,7 @@ def write_csv(path: str, out: str) -> int:
     def write(tmp):
         nonlocal n
         with open(tmp, "w") as fh:
-            fh.write(",".join(cols) + "\n")
+            fh.write(_csv.line(cols))
             for r in iter_rows(path):
                 fh.write(csv_line(r, cols) + "\n")
                 n += 1
@@ -100,8 +105,10 @@ def summary(path: str) -> dict:
     total = 0
     for row in iter_rows(path):
         total += 1
-        e = per.setdefault(row.get("scheme") or "", {"runs": 0, "stable": 0, "_ise": {}})
+        e = per.setdefault(row.get("scheme") or "", {"runs": 0, "tracked": 0, "stable": 0,
+                                                     "_ise": {}})  # fmt: skip
         e["runs"] += 1
+        e["tracked"] += bool(row.get("tracked"))
         if row.get("stable"):
             e["stable"] += 1
             for k, v in row.items():

@@ -9,9 +9,9 @@ import os
 
 import numpy as np
 
+from ... import _csv as _csvfmt
 from ..._json import json_safe
-from ...simulation.sweep import csv_line
-from .._output import output_folder
+from ..._outdir import output_folder
 from .study import COLUMNS, CompareSettings, compare, variants
 
 __all__ = ["run_compare", "LABELS"]
@@ -27,7 +27,7 @@ COLORS = {"roeso_adrc": "tab:blue", "dob_adrc": "tab:red", "leso_adrc": "tab:gre
 
 
 def _csv(rows) -> str:
-    return ",".join(COLUMNS) + "\n" + "".join(csv_line(r, COLUMNS) + "\n" for r in rows)
+    return _csvfmt.table(COLUMNS, [[r.get(c, "") for c in COLUMNS] for r in rows])
 
 
 def _cell(r) -> str:
@@ -188,10 +188,10 @@ def run_compare(out_dir: str, settings: CompareSettings | None = None, log=print
     import matplotlib.pyplot as plt
 
     settings = settings or CompareSettings()
-    result = compare(settings, log)
     names = ["compare.csv", "report.md", "summary.json", "ise_bars.png"]
     names += [f"tracking_{p}.png" for p in settings.plants]
-    with output_folder(out_dir, names) as tmp:
+    with output_folder(out_dir, names) as tmp:  # locked and its targets checked first
+        result = compare(settings, log)
         with open(os.path.join(tmp, "compare.csv"), "w") as fh:
             fh.write(_csv(result.rows))
         with open(os.path.join(tmp, "report.md"), "w") as fh:

@@ -28,10 +28,10 @@ import time
 import numpy as np
 
 from ..._json import json_safe
+from ..._outdir import output_folder
 from ...simulation import build, grid_points, run_sweep
 from ...simulation.engines import compile_notice
 from ...simulation.plotting import plot_channels
-from .._output import output_folder
 from .fig5 import fig5_comparison, plot_robustness
 from .report import report_text
 from .runs import SCHEME_LABELS, SCHEMES, crane_record, end_effector_error, simulate_crane
