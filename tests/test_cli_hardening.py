@@ -82,7 +82,7 @@ def test_plot_refuses_a_directory_and_writes_the_file_named(tmp_path, capsys):
     assert main(["crane", "plot", "--out", str(bare)]) == 0
     assert bare.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert not (tmp_path / "crane.png").exists()
-    assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".tmp-")] == []
+    assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".dobadrc-tmp-")] == []
 
 
 def test_outputs_get_the_umask_permissions(tmp_path):
@@ -167,10 +167,10 @@ def test_sigkill_then_rerun_leaves_no_partial_or_stale_files(tmp_path):
     assert main(["reproduce", "--out", str(out), "--sweep-points", "3"]) == 0
     a = subprocess.Popen([sys.executable, "-m", "dobadrc", "reproduce", "--out", str(out)],
                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
-    _wait_for(lambda: any(p.name.startswith(".partial-") for p in out.iterdir()))
+    _wait_for(lambda: any(p.name.startswith(".dobadrc-partial-") for p in out.iterdir()))
     a.send_signal(signal.SIGKILL)
     a.wait(timeout=60)
-    assert any(p.name.startswith(".partial-") for p in out.iterdir())  # what SIGKILL leaves
+    assert any(p.name.startswith(".dobadrc-partial-") for p in out.iterdir())  # SIGKILL left
     assert main(["reproduce", "--out", str(out), "--no-sweep"]) == 0
     names = sorted(p.name for p in out.iterdir())
     assert names == [".dobadrc.lock", "fig2_bode.png", "fig2_noise.png", "fig4_tracking.png",

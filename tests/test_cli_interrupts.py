@@ -66,7 +66,9 @@ def test_ctrl_c_at_any_moment_exits_130_with_one_line(tmp_path, delay):
     assert lines == [] and p.returncode == -signal.SIGINT or lines[-1] == "dobadrc: interrupted"
     assert "Traceback" not in err
     # nothing half-written is left: no partial folder, no result beside it
-    assert not out.exists() or not [q for q in out.iterdir() if q.name.startswith(".partial")]
+    assert not out.exists() or not [
+        q for q in out.iterdir() if q.name.startswith(".dobadrc-partial")
+    ]
 
 
 def test_an_inherited_ignore_of_sigint_is_obeyed():

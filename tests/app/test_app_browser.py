@@ -102,6 +102,23 @@ def test_listens_on_127_0_0_1_only(app):
             socket.create_connection((host, port), timeout=3).close()
 
 
+def test_requests_for_another_host_are_refused_and_pages_carry_a_csp(app):
+    # a page elsewhere that rebinds its name to 127.0.0.1 sends Host: its own name
+    import http.client
+
+    _, port = app
+    for host, status in ((f"127.0.0.1:{port}", 200), (f"localhost:{port}", 200),
+                         ("evil.example:80", 403), (f"attacker.test:{port}", 403)):  # fmt: skip
+        c = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
+        c.request("GET", "/", headers={"Host": host})
+        r = c.getresponse()
+        body = r.read()
+        assert r.status == status, (host, r.status)
+        assert "default-src 'self'" in r.getheader("Content-Security-Policy")
+        assert (status == 403) == (body == b"")
+        c.close()
+
+
 def _ise(page, name):
     return float(page.locator(f"#ise-{name}").inner_text())
 
@@ -177,3 +194,49 @@ def test_page_end_to_end(app, tmp_path):
     for name, value in zip(("y1", "y2"), shown, strict=True):
         assert math.isclose(value, ise[name], rel_tol=1e-6), (name, value, ise[name])
     assert shown[0] != pytest.approx(ise0, rel=1e-3)
+
+
+def test_a_user_plant_with_an_asymmetric_limit_and_a_hostile_name(tmp_path):
+    # a file `run` accepts: a thrust limit [0, 14] and an HTML name; the page shows the ISE
+    # that `run` gives, no traceback, runs no script, and a closed tab leaves no error behind
+    from dobadrc.cli import main
+
+    from ..configs import QUAD_PY, QUAD_TOML
+
+    (tmp_path / "quad.py").write_text(QUAD_PY)
+    cfg = tmp_path / "q.toml"
+    cfg.write_text(
+        QUAD_TOML.replace(
+            "t_final = 10.0", 'name = "<img src=x onerror=window.__xss=1>"\nt_final = 6.0'
+        )
+    )
+    assert main(["run", str(cfg), "--out", str(tmp_path / "run")]) == 0
+    ise = json.loads((tmp_path / "run" / "summary.json").read_text())["channels"]["z"]["ISE"]
+    port = _free_port()
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    env.pop("DISPLAY", None)
+    proc = subprocess.Popen([sys.executable, "-m", "dobadrc", "app", "--port", str(port),
+                             "--no-browser", "--config", str(cfg)], stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True, env=env)  # fmt: skip
+    try:
+        line, t0 = "", time.time()
+        while time.time() - t0 < 180 and "serving" not in line and proc.poll() is None:
+            line = proc.stdout.readline()
+        assert "serving" in line, line
+        with sync_api.sync_playwright() as p:
+            browser = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
+            for _ in range(2):  # a second tab after the first one closed
+                page = browser.new_page()
+                page.goto(f"http://127.0.0.1:{port}/")
+                page.wait_for_selector("#ise-z", timeout=60_000)
+                assert _ise(page, "z") == pytest.approx(ise, rel=1e-6)
+                assert "Traceback" not in page.content()
+                assert page.evaluate("window.__xss") is None  # the name is text, not HTML
+                page.close()
+            browser.close()
+        time.sleep(2.0)  # the sessions' ends reach the server
+    finally:
+        proc.send_signal(signal.SIGINT)
+        out, _ = proc.communicate(timeout=30)
+    assert proc.returncode == 0, out
+    assert "Traceback" not in out and "AttributeError" not in out, out

@@ -28,7 +28,7 @@ def test_files_exist_and_parse(outdir):
         "report.md",
     ):
         assert (outdir / name).stat().st_size > 0, name
-    assert not [p for p in os.listdir(outdir) if p.startswith(".partial")]
+    assert not [p for p in os.listdir(outdir) if p.startswith(".dobadrc-partial")]
     s = json.loads((outdir / "summary.json").read_text())
     assert set(s) >= {"scenario", "nominal", "sweep"}
     for scheme in ("roeso_adrc", "dob_adrc"):

@@ -13,7 +13,9 @@ from __future__ import annotations
 
 import copy
 import functools
+import html
 import io
+import math
 import os
 import threading
 import time
@@ -62,6 +64,7 @@ class TuningPage:
         self._lock = threading.Lock()
         self._doc = pn.state.curdoc
         self._alive = True
+        self._watchers: list = []
         self._doc.on_session_destroyed(lambda _ctx: self.close())
         self._build()
         threading.Thread(target=self._worker, daemon=True, name="dobadrc-app").start()
@@ -72,7 +75,7 @@ class TuningPage:
         w = self.pn.widgets.EditableFloatSlider(name=name, value=float(value), start=start,
                                                 end=end, step=step, css_classes=[css],
                                                 sizing_mode="stretch_width")  # fmt: skip
-        w.param.watch(lambda e: self.request(), "value")
+        self._watch(w, lambda e: self.request())
         return w
 
     def _channel_widgets(self, k, ch):
@@ -106,12 +109,14 @@ class TuningPage:
                                f"{name}-wc"),  # fmt: skip
             "wo": self._slider("wo [rad/s]", ch.get("wo", wn0 / eps0), wn0 / 10, wn0 * 100,
                                wn0 / 100, f"{name}-wo"),  # fmt: skip
-            "limit": pn.widgets.FloatInput(name="input limit |u| <= (0: none; sampled only)",
-                                           value=float(ch.get("limit", 0.0) or 0.0), start=0.0),
+            "limit_lo": pn.widgets.FloatInput(name="input limit: low (empty: none; sampled only)",
+                                              value=_limits(ch)[0]),
+            "limit_hi": pn.widgets.FloatInput(name="input limit: high (empty: none)",
+                                              value=_limits(ch)[1]),
         }  # fmt: skip
-        for key in ("scheme", "order", "eps_on", "limit"):
-            w[key].param.watch(lambda e: self.request(), "value")
-        scheme.param.watch(lambda e, w=w: self._show_tuning(w), "value")
+        for key in ("scheme", "order", "eps_on", "limit_lo", "limit_hi"):
+            self._watch(w[key], lambda e: self.request())
+        self._watch(scheme, lambda e, w=w: self._show_tuning(w))
         self._show_tuning(w)
         return name, w
 
@@ -145,7 +150,7 @@ class TuningPage:
             value=first.get("discretization", "tustin"),
         )
         for wdg in (self.sampled, self.method):
-            wdg.param.watch(lambda e: self.request(), "value")
+            self._watch(wdg, lambda e: self.request())
         self.numbers = pn.pane.HTML("computing ...", sizing_mode="stretch_width",
                                     css_classes=["numbers"])  # fmt: skip
         self.export_toml = pn.widgets.FileDownload(
@@ -156,12 +161,13 @@ class TuningPage:
             callback=lambda: io.StringIO(self.last.csv() if self.last else ""),
             filename="dobadrc_response.csv", label="Export response (CSV)",
             css_classes=["export-csv"])  # fmt: skip
-        cards = [pn.Card(*w.values(), title=f"channel {name}", sizing_mode="stretch_width")
-                 for name, w in self.channels]  # fmt: skip
+        cards = [pn.Card(*w.values(), title=f"channel {html.escape(name)}",
+                         sizing_mode="stretch_width") for name, w in self.channels]  # fmt: skip
         loop = pn.Card(self.beta_scale, self.sampled, self.ts_ms, self.method, title="loop",
                        sizing_mode="stretch_width")  # fmt: skip
         self.plots = _Plots(self.config["channel"])
-        side = pn.Column(pn.pane.Markdown(f"### dobadrc: {self.config.get('name', 'tuning')}"),
+        side = pn.Column(pn.pane.Markdown(
+            f"### dobadrc: {html.escape(str(self.config.get('name', 'tuning')))}"),
                          *cards, loop, self.export_toml, self.export_csv, width=360)  # fmt: skip
         main = pn.Column(
             self.numbers, pn.pane.Bokeh(self.plots.layout), sizing_mode="stretch_width"
@@ -187,8 +193,10 @@ class TuningPage:
             ch["beta_scale"] = float(self.beta_scale.value)
             if ts is not None:
                 ch["sample_time"], ch["discretization"] = ts, self.method.value
-            if w["limit"].value:
-                ch["limit"] = float(w["limit"].value)
+            lo, hi = w["limit_lo"].value, w["limit_hi"].value
+            if lo is not None or hi is not None:
+                ch["limit"] = [-math.inf if lo is None else float(lo),
+                               math.inf if hi is None else float(hi)]  # fmt: skip
         return cfg
 
     def request(self):
@@ -198,10 +206,32 @@ class TuningPage:
             self._t_request = time.perf_counter()
         self._wake.set()
 
+    def _watch(self, widget, fn) -> None:
+        """Watch ``widget``'s value, remembered so that :meth:`close` can unwatch it."""
+        self._watchers.append((widget, widget.param.watch(fn, "value")))
+
     def close(self):
-        """End this session's worker (the browser tab is gone)."""
+        """End this session's worker and let go of its widgets, plots and last result (the
+        browser tab is gone; Panel keeps the closed document's widgets alive, so their
+        watchers, which hold this page, are removed and the page's data dropped)."""
         self._alive = False
         self._wake.set()
+        for widget, watcher in self._watchers:
+            widget.param.unwatch(watcher)
+        self._watchers.clear()
+        self.channels, self.plots, self.last, self.layout = (), None, None, None
+
+    def _schedule(self, fn) -> None:
+        """Run ``fn`` on the page's next tick, unless the session has ended (Bokeh's
+        document loses its callback manager when its tab closes: scheduling then raises
+        inside Bokeh, in this worker thread)."""
+        if not self._alive:
+            return
+        try:
+            self._doc.add_next_tick_callback(fn)
+        except (AttributeError, RuntimeError, KeyError):
+            if self._alive:
+                raise
 
     def _stale(self, gen):
         return gen != self._gen
@@ -221,16 +251,16 @@ class TuningPage:
             if self._stale(gen):
                 continue  # a newer change arrived: this result is not shown
             t_shown = time.perf_counter()
-            self._doc.add_next_tick_callback(functools.partial(self._show, ev, gen, t_shown, True))
+            self._schedule(functools.partial(self._show, ev, gen, t_shown, True))
             time.sleep(SETTLE_S)  # the browser draws first; a drag never waits for margins
             if ev.ok and not self._stale(gen):
                 self.model.margins(ev)
                 if not self._stale(gen):
                     show = functools.partial(self._show, ev, gen, None, False)
-                    self._doc.add_next_tick_callback(show)  # the numbers only
+                    self._schedule(show)  # the numbers only
 
     def _show(self, ev: Evaluation, gen: int, t_done, plots: bool):
-        if self._stale(gen):
+        if self._stale(gen) or not self._alive:
             return
         self.last = ev
         t0 = time.perf_counter()
@@ -247,9 +277,19 @@ class TuningPage:
             )
 
 
+def _limits(ch) -> tuple:
+    """The channel's ``limit`` as ``(lo, hi)`` for the two inputs (``None``: no limit on
+    that side): a number ``L`` is ``(-L, L)``, a pair ``[lo, hi]`` as given."""
+    lim = ch.get("limit")
+    if lim is None:
+        return None, None
+    lo, hi = (-float(lim), float(lim)) if isinstance(lim, int | float) else map(float, lim)
+    return (lo if math.isfinite(lo) else None), (hi if math.isfinite(hi) else None)
+
+
 def _numbers_html(ev: Evaluation, gen: int) -> str:
     if not ev.ok:
-        return f'<div id="message" style="color:#b00">{ev.message}</div>'
+        return f'<div id="message" style="color:#b00">{html.escape(ev.message)}</div>'
     verdict = "stable" if ev.stable else "unstable"
     color = "#070" if ev.stable else "#b00"
     rows = []
@@ -259,7 +299,7 @@ def _numbers_html(ev: Evaluation, gen: int) -> str:
         if mm is None:
             extra = "<td colspan=5>margins: computing ...</td>"
         elif "error" in mm:
-            extra = f"<td colspan=5>{mm['error']}</td>"
+            extra = f"<td colspan=5>{html.escape(str(mm['error']))}</td>"
         else:
             dm = mm["delay_margin_s"]
             extra = (
@@ -269,7 +309,8 @@ def _numbers_html(ev: Evaluation, gen: int) -> str:
                 f"<td>{_fmt(mm['disk_margin'], '', 3)}</td>"
                 f"<td>({_fmt(mm['beta_scale_min'] or 0.0)}, {_fmt(mm['beta_scale_max'])})</td>"
             )  # fmt: skip
-        rows.append(f'<tr><td>{name}</td><td><span id="ise-{name}">{ise:.10g}</span></td>{extra}'
+        tag = html.escape(name, quote=True)
+        rows.append(f'<tr><td>{tag}</td><td><span id="ise-{tag}">{ise:.10g}</span></td>{extra}'
                     "</tr>")  # fmt: skip
     return (
         f'<div><b id="verdict" style="color:{color}">{verdict}</b> ({ev.status}); run time '

@@ -14,6 +14,8 @@ __all__ = [
     "write_text",
     "save_figure",
     "csv_text",
+    "given",
+    "refuse_given",
     "say_if_compiling",
 ]
 
@@ -44,6 +46,50 @@ class Parser(argparse.ArgumentParser):
 
     def error(self, message):  # one line, exit 2 (argparse prints usage + message)
         raise UsageError(f"{self.prog}: {message}")
+
+    def parse_known_args(self, args=None, namespace=None):
+        """As argparse's, refusing a single-valued option given twice (argparse would
+        silently keep the last: ``--beta 1 --beta 2``)."""
+        argv = list(sys.argv[1:] if args is None else args)
+        seen, given = set(), set()
+        for tok in argv:
+            if tok == "--" or tok in self._subparser_names():
+                break  # the rest is the sub-command's
+            if not tok.startswith("-"):
+                continue
+            action = self._option_string_actions.get(tok.split("=", 1)[0])
+            if action is None:
+                continue
+            given.add(action.dest)
+            if not isinstance(action, argparse._StoreAction):
+                continue  # flags and repeatable options (append)
+            if action.dest in seen:
+                self.error(f"{'/'.join(action.option_strings)} given twice; give it once")
+            seen.add(action.dest)
+        ns, rest = super().parse_known_args(args, namespace)
+        ns._given = set(getattr(ns, "_given", ())) | given
+        return ns, rest
+
+    def _subparser_names(self):
+        for a in self._actions:
+            if isinstance(a, argparse._SubParsersAction):
+                return a.choices
+        return ()
+
+
+def given(args, *dests) -> list[str]:
+    """The options among ``dests`` (argparse destinations) that the command line gave, as
+    ``--flag`` names."""
+    have = getattr(args, "_given", set())
+    return ["--" + d.replace("_", "-") for d in dests if d in have]
+
+
+def refuse_given(args, dests, why: str) -> None:
+    """Refuse, in one line, the options among ``dests`` that were given: they would not act
+    (``why`` says where they do: "<option> acts <why>")."""
+    bad = given(args, *dests)
+    if bad:
+        raise UsageError(f"{', '.join(bad)} {'acts' if len(bad) == 1 else 'act'} {why}")
 
 
 def add_paper_tuning(p, required: bool) -> None:
@@ -81,22 +127,11 @@ def pair(text: str) -> list[float]:
 
 
 def csv_text(columns, rows) -> str:
-    """CSV text from column names and rows of numbers/strings."""
-    lines = [",".join(columns)]
-    for row in rows:
-        lines.append(",".join(fmt(v) for v in row))
-    return "\n".join(lines) + "\n"
+    """CSV text from column names and rows of numbers/strings (``dobadrc._csv``; NaN as an
+    empty cell: a value that does not exist, such as a sampled response above Nyquist)."""
+    from .. import _csv
 
-
-def fmt(v) -> str:
-    """A CSV cell: text as is, booleans as true/false, numbers exactly, NaN as an empty cell
-    (a value that does not exist, such as a sampled response above Nyquist)."""
-    if isinstance(v, str):
-        return v
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    v = float(v)
-    return "" if v != v else repr(v)
+    return _csv.table(columns, rows, nan="")
 
 
 def _atomic_write(path: str, write) -> None:

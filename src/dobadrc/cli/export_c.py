@@ -55,6 +55,14 @@ def add_pil_options(p):
     g.add_argument("--c-float", action="store_true", help="with --controller-c: float C code")
 
 
+def pil_real(args) -> str:
+    """The C type of ``--c-float`` (``"float"``/``"double"``); refused without
+    ``--controller-c``, on which alone it acts."""
+    if args.c_float and not args.controller_c:
+        raise UsageError("--c-float acts on --controller-c DIR only; give it or drop it")
+    return "float" if args.c_float else "double"
+
+
 def _limit(text):
     """``L`` (for ``[-L, L]``) or ``LO,HI``."""
     import argparse

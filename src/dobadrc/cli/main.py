@@ -10,7 +10,7 @@ from __future__ import annotations
 import os
 import sys
 
-from .. import _interrupt
+from .. import _files, _interrupt
 from .analysis import add_bode, add_discrete
 from .app import add_app
 from .common import Parser, UsageError
@@ -53,7 +53,7 @@ def build_parser() -> Parser:
     sub = parser.add_subparsers(dest="command", parser_class=Parser, required=True)
     for add in _COMMANDS:
         add(sub)
-    for name in ("reproduce", "sweep", "run", "compare"):
+    for name in ("reproduce", "sweep", "run", "compare", "robust", "tune"):
         sub.choices[name].add_argument(
             "--allow-large",
             action="store_true",
@@ -73,12 +73,14 @@ def main(argv=None) -> int:
         os.environ["MPLBACKEND"] = "Agg"
     try:
         args = build_parser().parse_args(argv)
-        if getattr(args, "allow_large", False):
-            from ..simulation import allow_large
+        read = [getattr(args, k, None) for k in ("config", "path", "store")]
+        with _files.inputs(read):  # no writer of this command replaces what it reads
+            if getattr(args, "allow_large", False):
+                from ..simulation import allow_large
 
-            with allow_large():
-                return int(args.func(args) or 0)
-        return int(args.func(args) or 0)
+                with allow_large():
+                    return int(args.func(args) or 0)
+            return int(args.func(args) or 0)
     except UsageError as exc:
         if _interrupt.pending():  # after Ctrl-C, an error is the interrupt's doing
             return _interrupt.report_interrupt()

@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 
 from .common import UsageError, pair
-from .export_c import add_pil_options
+from .export_c import add_pil_options, pil_real
 
 __all__ = ["add_reproduce", "add_sampling_options", "scenario_from_args"]
 
@@ -94,6 +94,7 @@ def _run_reproduce(args):
     if args.sweep_points < 1:
         raise UsageError("--sweep-points must be >= 1")
     sc = scenario_from_args(args)
+    pil_real(args)
     if args.controller_c and sc.sample_time is None:
         raise UsageError("--controller-c needs sampled-data controllers: give --sample-time")
     summary = reproduce(
@@ -104,7 +105,7 @@ def _run_reproduce(args):
         engine=args.engine,
         log=lambda m: print(m, file=sys.stderr),
         controller_c=args.controller_c,
-        c_real="float" if args.c_float else "double",
+        c_real=pil_real(args),
     )
     nom = summary["nominal"]
     print(f"{'scheme':<12s}{'ISE_y1':>14s}{'ISE_y2':>14s}  stable  reached target")

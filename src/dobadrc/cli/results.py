@@ -49,11 +49,18 @@ def _run_results(args):
 def _print(s):
     print(f"{s['store']}: {s['runs']} runs in {len(s['sweeps'])} sweep(s)")
     for w in s["sweeps"]:
-        state = "complete" if w["finished"] else "incomplete"
+        missing = w["planned_runs"] - w["computed_runs"]
+        if not w["finished"]:
+            state = "incomplete"
+        elif missing:  # a deleted row, or runs an earlier sweep of an --append store holds
+            state = f"finished; {missing} of its runs not stored under it"
+        else:
+            state = "complete"
         print(f"  sweep {w['id']}: {w['computed_runs']}/{w['planned_runs']} runs ({state}, "
               f"{w['sessions']} session(s), dobadrc {w['version']})")  # fmt: skip
     for scheme, e in s["per_scheme"].items():
-        line = f"{scheme or '(scenario)'}: {e['stable']}/{e['runs']} stable " \
+        line = f"{scheme or '(scenario)'}: {e['runs']} runs: {e['tracked']} tracked, " \
+               f"{e['stable']} linearly stable at the final state " \
                f"({100 * e['stable_fraction']:.1f} %)"  # fmt: skip
         for k, q in e.items():
             if k.startswith("ISE_"):

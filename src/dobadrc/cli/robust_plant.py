@@ -8,7 +8,7 @@ from __future__ import annotations
 import json
 
 from .._json import json_safe
-from .common import UsageError, param_names, scenario_from_file
+from .common import UsageError, param_names, refuse_given, scenario_from_file
 
 __all__ = ["add_plant_flags", "fmt", "run_plant"]
 
@@ -60,6 +60,14 @@ def run_plant(args):
 
     if args.config and args.crane:
         raise UsageError("give --config F or --crane, not both")
+    refuse_given(args, ("order", "beta", "wn", "zeta", "eps", "eps_on", "wc", "wo", "kp", "ki",
+                        "kd", "tf", "sample_time", "discretization", "delay", "noise",
+                        "noise_sigma"),
+                 "on the nominal chain only; with --config F / --crane the plant's channels set "
+                 "the controller and its sampling")  # fmt: skip
+    if args.spread is None:
+        refuse_given(args, ("samples", "seed", "params", "region"),
+                     "on the robust set only: give --spread P")  # fmt: skip
     if args.config:
         sc, kind = scenario_from_file(args.config)
     else:
@@ -77,6 +85,7 @@ def run_plant(args):
            "method": "linearised at the operating point"}  # fmt: skip
     if args.spread is not None:
         out.update(_robust_set(args, sc, kind))
+    out["operating_point"] = _operating_point(sc)
     try:
         out.update(beta_scale_interval(sc))
         out["param_intervals"] = {n: param_scale_interval(sc, n) for n in args.param_interval}
@@ -95,6 +104,12 @@ def run_plant(args):
         print(f"robust set: {out['stable_fraction']:.4f} of {out['samples']} samples stable "
               f"(+-{100 * args.spread:g} % of {len(out['varied'])} parameters); worst abscissa "
               f"{out['worst']['abscissa']:.4g} 1/s")  # fmt: skip
+    op = out["operating_point"]
+    if op is not None:
+        print(
+            f"operating point ({op['how']}): x = {[float(f'{v:.6g}') for v in op['x']]}, "
+            f"holding inputs {[float(f'{v:.6g}') for v in op['holding_inputs']]}"
+        )
     lo, hi = out["beta_scale_min"], out["beta_scale_max"]
     span = f"({fmt(lo) if lo else '<= 1e-3'}, {fmt(hi) if hi else '>= 1e3'})"
     print(f"{out['plant']} ({args.scheme or 'scenario scheme'}), linearised: stable for beta "
@@ -115,6 +130,19 @@ def run_plant(args):
     return 0
 
 
+def _operating_point(sc) -> dict | None:
+    """The rest state the loop is linearised at, and how it was found."""
+    from ..simulation import build
+    from ..simulation.stability import operating_point
+
+    op = operating_point(build(sc))
+    if op is None:
+        return None
+    how = ("the plant's equilibrium" if sc.plant.equilibrium is not None
+           else "solved for the holding inputs")  # fmt: skip
+    return {"x": op[0][: sc.plant.nx].tolist(), "holding_inputs": op[1].tolist(), "how": how}
+
+
 def _robust_set(args, sc, kind) -> dict:
     from ..simulation.robust import robust_set
 
@@ -122,6 +150,9 @@ def _robust_set(args, sc, kind) -> dict:
         raise UsageError(f"--spread must be in (0, 1) (got {args.spread})")
     if args.samples < 1:
         raise UsageError("--samples must be >= 1")
+    from ..simulation.budget import check_samples
+
+    check_samples(args.samples, "--samples (the robust set)")
     names = param_names(args.params, sc, kind)
     region = None
     if args.region:

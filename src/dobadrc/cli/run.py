@@ -8,9 +8,9 @@ import sys
 import warnings
 
 from .._json import json_safe
-from .._outdir import locked_output
+from .._outdir import output_folder
 from .common import UsageError, save_figure, say_if_compiling, write_text
-from .export_c import add_pil_options
+from .export_c import add_pil_options, pil_real
 
 __all__ = ["add_run"]
 
@@ -18,7 +18,9 @@ __all__ = ["add_run"]
 def add_run(sub):
     """Register the ``run`` command on the sub-parsers ``sub``."""
     p = sub.add_parser("run", help="simulate a configured plant and loop (TOML)")
-    p.add_argument("config", help="configuration file (see dobadrc.simulation.config)")
+    p.add_argument("config", help="configuration file (see dobadrc.simulation.config); a "
+                   "config that names a Python file or module runs that code, as running the "
+                   "file would: read configs from others as you would their scripts")  # fmt: skip
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--engine", choices=("fast", "reference"), default="fast")
     p.add_argument("--scheme", help="set every channel's scheme (roeso_adrc, dob_adrc)")
@@ -40,15 +42,17 @@ def _run(args):
         print(f"dobadrc: warning: {w.message}", file=sys.stderr)
     if args.scheme:
         sc = sc.with_scheme(args.scheme)
-    with locked_output(args.out, stale=("signals.csv", "run.png", "summary.json")):
-        return _write_run(args, sc)
+    with output_folder(args.out, ("signals.csv", "run.png", "summary.json")) as tmp:
+        return _write_run(args, sc, tmp)
 
 
-def _write_run(args, sc):
-    """Simulate ``sc`` and write the three files of ``dobadrc run`` into ``args.out``."""
+def _write_run(args, sc, tmp):
+    """Simulate ``sc`` and write the three files of ``dobadrc run`` into the partial folder
+    ``tmp`` (moved into ``args.out`` when all three are written)."""
     from ..simulation import simulate
 
     pil = None
+    pil_real(args)
     if args.controller_c:
         from ..codegen import compare_pil
 
@@ -56,7 +60,7 @@ def _write_run(args, sc):
             raise UsageError("--controller-c needs sampled-data channels (sample_time)")
         print("dobadrc: processor-in-the-loop: compiling the C controllers, running the loop "
               "with them and with the Python ones (reference engine)", file=sys.stderr)  # fmt: skip
-        pil, res = compare_pil(sc, args.controller_c, "float" if args.c_float else "double", True)
+        pil, res = compare_pil(sc, args.controller_c, pil_real(args), True)
     else:
         say_if_compiling(args.engine)
         with warnings.catch_warnings():
@@ -67,12 +71,13 @@ def _write_run(args, sc):
         summary["processor_in_the_loop"] = pil
     summary["t_final"] = sc.t_final
     summary["plant"] = sc.plant.name
-    write_text(os.path.join(args.out, "signals.csv"), res.to_csv())
-    save_figure(res.plot(), os.path.join(args.out, "run.png"))
-    write_text(os.path.join(args.out, "summary.json"), json.dumps(json_safe(summary), indent=2))
+    write_text(os.path.join(tmp, "signals.csv"), res.to_csv())
+    save_figure(res.plot(), os.path.join(tmp, "run.png"))
+    write_text(os.path.join(tmp, "summary.json"), json.dumps(json_safe(summary), indent=2))
     ch = ", ".join(f"ISE_{k} = {v['ISE']:.6g}" for k, v in summary["channels"].items())
     if pil is not None:
         ch += (f"; compiled C ({pil['real']}) equals the Python controllers to "
                f"{pil['max_relative_ISE_difference']:.1e} relative in ISE")  # fmt: skip
-    print(f"{res.status}; stable {res.stable}; engine {res.engine}; {ch}; wrote {args.out}/")
+    print(f"{res.status}; tracked {res.tracked}; linearly stable at the final state "
+          f"{res.stable}; engine {res.engine}; {ch}; wrote {args.out}/")  # fmt: skip
     return 0

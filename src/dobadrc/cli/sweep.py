@@ -13,7 +13,7 @@ import numpy as np
 
 from .._json import json_safe
 from .._outdir import locked_output
-from .common import UsageError, say_if_compiling, write_text
+from .common import UsageError, refuse_given, say_if_compiling, write_text
 from .reproduce import add_sampling_options, scenario_from_args
 
 __all__ = ["add_sweep"]
@@ -76,6 +76,37 @@ def add_sweep(sub):
     p.set_defaults(func=_run_sweep)
 
 
+def _generic_scenario(args, scenario):
+    """The config's scenario with the sampling options that act on every channel of a
+    generic plant (``--sample-time``, ``--discretization``, ``--delay``,
+    ``--observer-input``); the crane's motor-voltage options are refused."""
+    refuse_given(args, ("disturbance", "voltage_limit", "rate_limit"),
+                 "on the crane only (its disturbance and motor voltages); with --config "
+                 "PLANT.toml set disturbances and limit / rate_limit in the config's "
+                 "tables")  # fmt: skip
+    changes = {}
+    if args.sample_time is not None:
+        changes["sample_time"] = args.sample_time
+    if args.discretization:
+        changes["discretization"] = args.discretization
+    if args.delay:
+        changes["delay"] = True
+    if args.observer_input:
+        changes["observer_input"] = args.observer_input
+    if not changes:
+        return scenario
+    if "sample_time" not in changes:
+        unsampled = [ch.name for ch in scenario.channels if ch.sample_time is None]
+        if unsampled:
+            refuse_given(args, ("discretization", "delay", "observer_input"),
+                         f"on sampled channels only; channel {unsampled[0]} has no sample_time "
+                         "(give --sample-time TS, or set it in the config)")  # fmt: skip
+    try:
+        return scenario.with_channels(**changes)
+    except (TypeError, ValueError) as exc:
+        raise UsageError(str(exc)) from None
+
+
 def _run_sweep(args):
     from ..design import SCHEMES
     from ..simulation import grid_points, monte_carlo_points, run_sweep
@@ -128,7 +159,7 @@ def _run_sweep(args):
         params[name.strip()] = parse_range(rng, f"--param {name}")
     generic = bool(args.config) and is_generic_config(args.config)
     if generic:
-        scenario = load_config(args.config)
+        scenario = _generic_scenario(args, load_config(args.config))
         meta = {"config": os.path.abspath(args.config)}
         physical = list(scenario.plant.param_names)
     else:
@@ -211,7 +242,9 @@ def _run_sweep(args):
         for s in schemes:
             r = [row for row in rows if row["scheme"] == s]
             ok = [row for row in r if row["stable"]]
-            entry = {"runs": len(r), "stable": len(ok)}
+            n_tr = sum(1 for row in r if row.get("tracked"))
+            entry = {"runs": len(r), "tracked": n_tr, "stable": len(ok),
+                     "stable_means": "linearly stable at the final state"}  # fmt: skip
             for name in scenario.channel_names:
                 key = f"ISE_{name}"
                 v = np.array([row[key] for row in ok], dtype=float)
@@ -226,7 +259,8 @@ def _run_sweep(args):
             med = ", ".join(
                 f"median {k} {entry[k]['median']:.4g}" for k in entry if k.startswith("ISE_")
             )
-            print(f"{s}: {len(ok)}/{len(r)} stable" + (f", {med}" if med else ""))
+            print(f"{s}: {len(r)} runs: {n_tr} tracked, {len(ok)} linearly stable at the final "
+                  "state" + (f"; {med} (stable runs)" if med else ""))  # fmt: skip
         write_text(os.path.join(args.out, "summary.json"), json.dumps(json_safe(summary), indent=2))
         print(
             f"{len(rows)} runs in {elapsed:.2f} s ({len(rows) / max(elapsed, 1e-9):.0f} runs/s); "

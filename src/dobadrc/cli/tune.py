@@ -3,12 +3,11 @@
 
 from __future__ import annotations
 
-import csv
-import io
 import json
 import os
 import sys
 
+from .. import _csv
 from .._json import json_safe
 from .._outdir import locked_output
 from .common import UsageError, param_names, save_figure, scenario_from_file, write_text
@@ -79,6 +78,10 @@ def _run_tune(args):
     for flag in ("samples", "final_samples", "maxiter", "popsize"):
         if getattr(args, flag) < 1:
             raise UsageError(f"--{flag.replace('_', '-')} must be >= 1")
+    from ..simulation.budget import check_samples
+
+    check_samples(args.samples, "--samples (plants per design evaluated)")
+    check_samples(args.final_samples, "--final-samples")
     sc, kind = scenario_from_file(args.config)
     names = param_names(args.params, sc, kind)
     settings = TuneSettings(spread=args.spread, samples=args.samples,
@@ -125,12 +128,10 @@ def _run_tune(args):
             "verify": verify,
         }
         write_text(os.path.join(args.out, "tune.json"), json.dumps(json_safe(claim), indent=2))
-        buf = io.StringIO()
-        w = csv.writer(buf, lineterminator="\n")
-        w.writerow(["stable_fraction", "ise_relative", "tunings"])
-        for e in res.pareto():
-            w.writerow([repr(e["stable_fraction"]), repr(e["ise_rel"]), json.dumps(e["tunings"])])
-        write_text(os.path.join(args.out, "pareto.csv"), buf.getvalue())
+        rows = [[e["stable_fraction"], e["ise_rel"], json.dumps(e["tunings"])]
+                for e in res.pareto()]  # fmt: skip
+        text = _csv.table(["stable_fraction", "ise_relative", "tunings"], rows)
+        write_text(os.path.join(args.out, "pareto.csv"), text)
         save_figure(res.plot().figure, os.path.join(args.out, "pareto.png"))
     state = "reached" if res.feasible else "NOT reached (the most robust design found)"
     print(f"tuned: stable fraction {res.stable_fraction:.4f} (start "

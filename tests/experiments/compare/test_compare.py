@@ -89,7 +89,7 @@ def test_report_and_figures(full_run):
     assert summary["settings"]["sample_times"] == [0.001, 0.005]
     for name in ("ise_bars.png", "tracking_crane.png", "tracking_two_mass.png"):
         assert (full_run / name).stat().st_size > 10_000
-    assert not [p for p in full_run.iterdir() if p.name.startswith(".partial")]
+    assert not [p for p in full_run.iterdir() if p.name.startswith(".dobadrc-partial")]
 
 
 @pytest.mark.parametrize(
