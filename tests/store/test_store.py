@@ -63,9 +63,9 @@ def _count(store):
 def test_sigkill_at_random_moments_then_resume_gives_the_uninterrupted_store(
     tmp_path, pendulum_config, capsys
 ):
-    # 2 schemes x 5 masses x 60 beta scales: since a new process no longer recompiles the
-    # engine, its start takes ~1 s and 300 runs were done before the kill window closed
-    betas, total = "0.5:1.5:60", 600
+    # 2 schemes x 5 masses x 300 beta scales: long enough on a fast machine (600 runs took
+    # 0.3 s in-process, and the whole command ended inside the 1.2 s kill window of its start)
+    betas, total = "0.5:1.5:300", 3000
     assert main(_argv(pendulum_config, tmp_path / "ref.sqlite", tmp_path / "ref", betas,
                       "--chunk", "4")) == 0  # fmt: skip
     ref = _rows(tmp_path / "ref.sqlite")
