@@ -1,9 +1,9 @@
-"""Ctrl-C through the console script (issue 10's hardening, and what CI and stress runs of
-``reproduce`` and ``sweep`` with random interrupts found since): exit status 130 and one line
-at any moment, an interrupt neither raised inside an import nor lost where the interpreter or a
-library drops it, and no finaliser run over what it left half built.  Each mechanism's test
-runs a child script twice: with the command line's handlers, and with Python's own as the
-control that shows the failure."""
+"""Ctrl-C through the console script (dobadrc._console): status 130 and one line at any
+moment, slow imports included; a second Ctrl-C ends at once; an interrupt that Python or a
+library drops or turns into an error still ends the command; nothing the interrupt left half
+built is finalised; importing dobadrc changes no signal handling.  Each mechanism's test runs
+its child twice where it can: with the console's handler, and with Python's own as the
+control that shows the failure the mechanism is there for."""
 
 import pytest
 
@@ -26,7 +26,7 @@ def _interpreter_start_up(err: str) -> bool:
     without a frame in a dobadrc file (runpy's search for ``dobadrc.__main__`` may name the
     package's folder in a ``KeyError``), or "Fatal Python error: init_sys_streams ...
     KeyboardInterrupt" (both seen under a loaded suite).  No program can handle those
-    (dobadrc._entry holds Ctrl-C back from its first statement on)."""
+    (``python -m dobadrc`` records Ctrl-C from its first statement on)."""
     import re
 
     fatal = "Fatal Python error" in err and "KeyboardInterrupt" in err
@@ -119,173 +119,166 @@ def test_interrupt_turned_into_a_library_error_is_an_interrupt(monkeypatch, caps
         cli_main.main([])
 
 
-_SLOW_IMPORT = """
-import os, signal, time
-os.kill(os.getpid(), signal.SIGINT)  # Ctrl-C lands inside this module's initialisation
-time.sleep(0.2)
-DONE = True
-"""
-
-#: the child scripts' start: the command line's handler ("shield") or Python's own
-_PROLOGUE = """
-import ctypes, signal, sys, time
-sys.path.insert(0, sys.argv[1])
-if sys.argv[2] == "shield":
-    from dobadrc._entry import shield_imports
-    shield_imports()
-else:
-    signal.signal(signal.SIGINT, signal.default_int_handler)
-"""
-#: ... and their end: two seconds in which a pending interrupt must arrive
-_AWAIT = """
-    t = time.time()
-    while time.time() - t < 2.0:
-        time.sleep(0.005)
-    state += ", never interrupted"
-except KeyboardInterrupt:
-    state += ", interrupted"
-"""
-
-_IMPORTER = (
-    _PROLOGUE
-    + """
-state = "importing"
-try:
-    import slow_module
-    state = "imported"
-"""
-    + _AWAIT
-    + """print(state, getattr(sys.modules.get("slow_module"), "DONE", False))
-"""
-)
-
-
-@pytest.mark.parametrize("mode", ["shield", "python"])
-def test_ctrl_c_inside_an_import_is_raised_after_it(tmp_path, mode):
-    # the command line's handler (dobadrc._entry.shield_imports) lets an import that Ctrl-C
-    # interrupts finish, then raises the interrupt; Python's own raises it inside the module
-    # (a C extension interrupted so is left half built and aborts the interpreter at exit)
+def _timed(argv, signals_at, **kw):
+    """Run ``argv`` (SIGINT's default action, as a terminal gives it), send SIGINT at each of
+    ``signals_at`` seconds after start; return the process, its stderr and how long after the
+    first signal it ended."""
+    import signal
     import subprocess
+    import time
+
+    p = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=_sigint_default, **kw)  # fmt: skip
+    t0 = time.monotonic()
+    for at in signals_at:
+        time.sleep(max(0.0, t0 + at - time.monotonic()))
+        if p.poll() is None:
+            p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=60)
+    return p, err, time.monotonic() - t0 - signals_at[0]
+
+
+_SLEEPY_PLANT = """
+import time
+import numpy as np
+time.sleep(10.0)  # ten seconds of work at import (a slow model, a large table)
+
+def f(t, x, u, p):
+    return np.array([x[1], u[0] - p[0] * x[0]])
+
+def h(t, x, u, p):
+    return np.array([x[0]])
+"""
+
+
+def test_ctrl_c_during_a_slow_plant_import_ends_the_command_at_once(tmp_path):
+    # the issue's case: a plant file doing 10 s of work at import held three Ctrl-C until
+    # 10.9 s when Ctrl-C was kept out of imports; now the first one ends it (status 130)
     import sys
 
-    (tmp_path / "slow_module.py").write_text(_SLOW_IMPORT)
-    out = subprocess.run([sys.executable, "-c", _IMPORTER, str(tmp_path), mode],
-                         capture_output=True, text=True, timeout=60,
-                         preexec_fn=_sigint_default)  # fmt: skip
-    if mode == "shield":
-        assert out.stdout.strip() == "imported, interrupted True"
-    else:  # the control: without the shield the interrupt lands in the module
-        assert out.stdout.strip() == "importing, interrupted False"
+    from tests.configs import QUAD_TOML
+
+    (tmp_path / "quad.py").write_text(_SLEEPY_PLANT)
+    (tmp_path / "quad.toml").write_text(QUAD_TOML.replace("m = 1.3\ng = 9.81", "k = 1.0"))
+    argv = [sys.executable, "-m", "dobadrc", "run", str(tmp_path / "quad.toml"),
+            "--out", str(tmp_path / "out")]  # fmt: skip
+    p, err, after = _timed(argv, [3.0])  # the interpreter, numpy and the CLI load first
+    assert (p.returncode, err) == (130, "dobadrc: interrupted\n")
+    assert after < 2.0, after
+    assert not (tmp_path / "out").exists() or not list((tmp_path / "out").iterdir())
 
 
-_CALLBACK = """
-import ctypes, os, signal, time
+#: a command whose cleanup (the ``finally`` of the interrupted work) takes 5 s
+_SLOW_CLEANUP = """
+import argparse, importlib, sys, time
+cli_main = importlib.import_module("dobadrc.cli.main")
 
-@ctypes.CFUNCTYPE(None)
-def notify():  # as llvmlite's object-cache callback, called from C while numba loads code
-    os.kill(os.getpid(), signal.SIGINT)
-    time.sleep(0.05)
+def command(args):
+    try:
+        time.sleep(30)
+    finally:
+        time.sleep(5)  # closing a remote store, say
 
-def call(hook):  # as an llvmlite binding calling C, which calls back numba's buffer hook
-    ctypes.CFUNCTYPE(None)(ctypes.cast(hook, ctypes.c_void_p).value)()
+class Parser:
+    def parse_args(self, argv):
+        return argparse.Namespace(func=command)
+
+cli_main.build_parser = Parser
+from dobadrc._console import run
+run()
 """
 
-_CALLER = (
-    _PROLOGUE
-    + """
-from llvmlite_like.llvmlite import cb
 
-@ctypes.CFUNCTYPE(None)
-def hook():  # a callback outside llvmlite, called from C by llvmlite
-    import os
-    os.kill(os.getpid(), signal.SIGINT)
-    time.sleep(0.05)
+@pytest.mark.parametrize("second", [True, False])
+def test_second_ctrl_c_ends_at_once_and_a_slow_cleanup_is_cut_short(second):
+    # a second Ctrl-C during the cleanup of the first ends the process at once; without it
+    # (the control of the second handler) the watchdog ends it GRACE_S after the first
+    import sys
 
-state = "calling"
-try:
-    if sys.argv[3] == "own":
-        ctypes.CFUNCTYPE(None)(ctypes.cast(cb.notify, ctypes.c_void_p).value)()
+    from dobadrc._console import GRACE_S
+
+    p, err, after = _timed([sys.executable, "-c", _SLOW_CLEANUP], [1.5, 1.7] if second else [1.5])
+    assert (p.returncode, err) == (130, "dobadrc: interrupted\n")
+    if second:
+        assert after < 0.2 + 0.5 * GRACE_S, after
     else:
-        cb.call(hook)
-    state = "returned"
-"""
-    + _AWAIT
-    + """print(state)
-"""
-)
+        assert GRACE_S - 0.05 < after < GRACE_S + 1.0, after
 
 
-@pytest.mark.parametrize("where", ["own", "hook"])
-@pytest.mark.parametrize("mode", ["shield", "python"])
-def test_ctrl_c_inside_a_ctypes_callback_of_llvmlite_is_not_lost(tmp_path, mode, where):
-    # a KeyboardInterrupt raised inside a ctypes callback is printed and dropped by ctypes;
-    # the command line's handler waits until the callback has returned (a CI run lost a
-    # Ctrl-C so and finished with status 0). "own": llvmlite's own callback (its object
-    # cache); "hook": a callback elsewhere that an llvmlite call runs from C (numba's buffer
-    # hook, also seen); the folder named llvmlite stands in for llvmlite
+#: the start of the child scripts below: dobadrc's handler ("console") or Python's own
+_PROLOGUE = """
+import argparse, ctypes, gc, importlib, os, signal, sys, time, weakref
+cli_main = importlib.import_module("dobadrc.cli.main")
+
+def dropping_callback():  # Ctrl-C lands in code whose exception Python drops
+    if sys.argv[1] == "ctypes":  # a ctypes callback (numba's, llvmlite's: seen in CI)
+        @ctypes.CFUNCTYPE(None)
+        def cb():
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)
+        cb()
+    else:  # a weakref callback that the garbage collector runs (numba's type cache: seen)
+        class Node:
+            pass
+        node = Node()
+        node.cycle = node
+        ref = weakref.ref(node, lambda r: (os.kill(os.getpid(), signal.SIGINT), time.sleep(0.05)))
+        del node
+        gc.collect()
+
+def command(args):
+    dropping_callback()
+    t = time.time()
+    while time.time() - t < 5.0:
+        time.sleep(0.005)
+    print("never interrupted")
+
+class Parser:
+    def parse_args(self, argv):
+        return argparse.Namespace(func=command)
+
+cli_main.build_parser = Parser
+if sys.argv[2] == "console":
+    from dobadrc._console import run
+    run()
+signal.signal(signal.SIGINT, signal.default_int_handler)
+sys.exit(cli_main.main([]))
+"""
+
+
+@pytest.mark.parametrize("where", ["ctypes", "weakref"])
+@pytest.mark.parametrize("mode", ["console", "python"])
+def test_ctrl_c_that_python_drops_still_ends_the_command(mode, where):
+    # Python prints an exception raised in a ctypes or weakref callback ("Exception ignored
+    # ...") and drops it: a CI run lost a Ctrl-C so and finished with status 0.  The console's
+    # unraisable hook keeps the message out, its watchdog ends the command
     import subprocess
     import sys
 
-    pkg = tmp_path / "llvmlite_like" / "llvmlite"
-    pkg.mkdir(parents=True)
-    (tmp_path / "llvmlite_like" / "__init__.py").write_text("")
-    (pkg / "__init__.py").write_text("")
-    (pkg / "cb.py").write_text(_CALLBACK)
-    out = subprocess.run([sys.executable, "-c", _CALLER, str(tmp_path), mode, where],
-                         capture_output=True, text=True, timeout=60,
-                         preexec_fn=_sigint_default)  # fmt: skip
-    if mode == "shield":
-        assert out.stdout.strip() == "returned, interrupted"
-    else:  # the control: Python's handler raises inside the callback, and ctypes drops it
-        assert out.stdout.strip() == "returned, never interrupted"
-        assert "Exception ignored on calling ctypes callback" in out.stderr
+    out = subprocess.run([sys.executable, "-c", _PROLOGUE, where, mode], capture_output=True,
+                         text=True, timeout=60, preexec_fn=_sigint_default)  # fmt: skip
+    if mode == "console":
+        assert (out.returncode, out.stderr, out.stdout) == (130, "dobadrc: interrupted\n", "")
+    else:  # the control: the interrupt is printed, dropped, and the command runs to its end
+        assert "Exception ignored" in out.stderr and "KeyboardInterrupt" in out.stderr
+        assert (out.returncode, out.stdout) == (0, "never interrupted\n")
 
 
-_SWALLOWED = (
-    _PROLOGUE
-    + """
-import gc, os, weakref
-
-class Node:
-    pass
-
-def on_collect(ref):  # as numba's type-cache callback, run by the garbage collector
-    os.kill(os.getpid(), signal.SIGINT)
-    time.sleep(0.05)
-
-state = "collecting"
-try:
-    node = Node()
-    node.cycle = node
-    ref = weakref.ref(node, on_collect)
-    del node
-    gc.collect()  # the callback runs here, and an exception raised in it is dropped
-    state = "collected"
-"""
-    + _AWAIT
-    + """print(state)
-"""
-)
-
-
-@pytest.mark.parametrize("mode", ["shield", "python"])
-def test_ctrl_c_inside_a_weakref_callback_is_not_lost(tmp_path, mode):
-    # the interpreter prints an exception raised in a weakref callback or a finaliser
-    # ("Exception ignored in ...") and drops it: a deferred Ctrl-C raised by the timer inside
-    # numba's type-cache callback was lost so, and reproduce ran to the end with status 0;
-    # the command line's unraisable hook holds it back again for the timer to raise
+def test_importing_dobadrc_changes_no_signal_handling():
+    import signal
     import subprocess
     import sys
 
-    out = subprocess.run([sys.executable, "-c", _SWALLOWED, str(tmp_path), mode],
-                         capture_output=True, text=True, timeout=60,
-                         preexec_fn=_sigint_default)  # fmt: skip
-    if mode == "shield":
-        assert out.stdout.strip() == "collected, interrupted"
-        assert "Exception ignored" not in out.stderr
-    else:  # the control: Python's handler raises inside the callback, and it is dropped
-        assert out.stdout.strip() == "collected, never interrupted"
-        assert "Exception ignored in" in out.stderr and "KeyboardInterrupt" in out.stderr
+    code = ("import signal, sys; before = (signal.getsignal(signal.SIGINT), sys.unraisablehook)\n"
+            "import importlib, dobadrc, dobadrc._console, dobadrc.__main__\n"
+            "assert importlib.import_module('dobadrc.cli.main').main(['design', '--scheme', 'roeso_adrc', '--order', '2', '--beta', '1', '--wn', '1', '--zeta', '1', '--eps', '0.2']) == 0\n"
+            "assert (signal.getsignal(signal.SIGINT), sys.unraisablehook) == before\n"
+            "print(signal.getsignal(signal.SIGINT) is signal.default_int_handler)")  # fmt: skip
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=60, preexec_fn=_sigint_default)  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.splitlines()[-1] == "True"
+    assert signal.SIGINT  # (the parent's handler is not the subject)
 
 
 #: a command whose interrupt lands in Python code that C code called, which turns it into its
@@ -312,8 +305,8 @@ class Parser:
         return argparse.Namespace(func=command)
 
 cli_main.build_parser = Parser
-if sys.argv[1] == "entry":
-    from dobadrc._entry import run
+if sys.argv[1] == "console":
+    from dobadrc._console import run
     run()
 else:  # the control: Python's own handler
     signal.signal(signal.SIGINT, signal.default_int_handler)
@@ -322,7 +315,7 @@ else:  # the control: Python's own handler
 
 
 @pytest.mark.parametrize("how", ["turned", "dropped"])
-@pytest.mark.parametrize("mode", ["entry", "python"])
+@pytest.mark.parametrize("mode", ["console", "python"])
 def test_ctrl_c_turned_into_an_error_or_dropped_by_a_library_still_counts(mode, how):
     # the console script remembers the interrupt it raised until it is reported: an error
     # after it, or the command's normal end, is reported as the interrupt
@@ -332,7 +325,7 @@ def test_ctrl_c_turned_into_an_error_or_dropped_by_a_library_still_counts(mode, 
     out = subprocess.run([sys.executable, "-c", _TRANSFORMED, mode, how],
                          capture_output=True, text=True, timeout=60,
                          preexec_fn=_sigint_default)  # fmt: skip
-    if mode == "entry":
+    if mode == "console":
         assert (out.returncode, out.stderr) == (130, "dobadrc: interrupted\n")
     elif how == "turned":  # the controls: the library's error, or nothing at all
         assert out.returncode == 2
@@ -351,7 +344,7 @@ def test_ctrl_c_turned_into_an_error_or_dropped_by_a_library_still_counts(mode, 
 _INTERRUPTED = """
 import atexit, importlib, os, sys
 cli_main = importlib.import_module("dobadrc.cli.main")  # the module (dobadrc.cli.main is main)
-from dobadrc._interrupt import report_interrupt  # what cli.main's own handler calls
+from dobadrc._console import report as report_interrupt  # cli.main's own handler
 
 class HalfBuilt:
     def __del__(self):
@@ -372,8 +365,8 @@ def command(argv=None):
         return report_interrupt()
 
 cli_main.main = command
-if sys.argv[1] == "entry":
-    from dobadrc._entry import run
+if sys.argv[1] == "console":
+    from dobadrc._console import run
     run()
 else:  # the control: the handler returns, and the interpreter exits as usual
     try:
@@ -391,7 +384,7 @@ def _no_core_dump():
 
 
 @pytest.mark.parametrize("how", ["raise", "main"])
-@pytest.mark.parametrize("mode", ["entry", "python"])
+@pytest.mark.parametrize("mode", ["console", "python"])
 def test_an_interrupted_command_ends_without_finalising_what_it_left(tmp_path, mode, how):
     # after Ctrl-C the console script ends inside the handler that reported it (os._exit):
     # nothing the interrupt left half built in numba or llvmlite is finalised, and what the
@@ -403,7 +396,7 @@ def test_an_interrupted_command_ends_without_finalising_what_it_left(tmp_path, m
                          capture_output=True, text=True, timeout=60,
                          preexec_fn=_no_core_dump)  # fmt: skip
     assert out.stdout == "printed before the interrupt"
-    if mode == "entry":
+    if mode == "console":
         assert (out.returncode, out.stderr) == (130, "dobadrc: interrupted\n")
     else:  # the control: the half-built object is finalised, which aborts
         assert out.returncode == -6 and out.stderr.startswith("dobadrc: interrupted\n")

@@ -6,7 +6,7 @@ import logging
 import os
 import time
 
-from .._interrupt import consumed
+from .._console import consumed
 from .model import AppModel
 from .page import TuningPage
 

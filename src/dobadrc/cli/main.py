@@ -10,7 +10,7 @@ from __future__ import annotations
 import os
 import sys
 
-from .. import _files, _interrupt
+from .. import _console, _files
 from .analysis import add_bode, add_discrete
 from .app import add_app
 from .common import Parser, UsageError
@@ -82,8 +82,8 @@ def main(argv=None) -> int:
                     return int(args.func(args) or 0)
             return int(args.func(args) or 0)
     except UsageError as exc:
-        if _interrupt.pending():  # after Ctrl-C, an error is the interrupt's doing
-            return _interrupt.report_interrupt()
+        if _console.interrupted():  # after Ctrl-C, an error is the interrupt's doing
+            return _console.report()
         msg = str(exc).replace("\n", " ") or "error"
         if not msg.startswith("dobadrc"):
             msg = f"dobadrc: error: {msg}"
@@ -92,13 +92,13 @@ def main(argv=None) -> int:
     except BrokenPipeError:
         raise  # the console script ends quietly (dobadrc._entry)
     except KeyboardInterrupt:
-        return _interrupt.report_interrupt()  # the console script ends here (dobadrc._interrupt)
+        return _console.report()  # the console script ends here
     except Exception as exc:
-        if interrupted_by(exc) or _interrupt.pending():
+        if interrupted_by(exc) or _console.interrupted():
             # Ctrl-C inside a library that turned it into its own error (numba, when the
             # interrupt lands in a compilation, raises "no compiled object yet"; matplotlib's
             # renderer, "Invalid affine transformation matrix", with no chain to it)
-            return _interrupt.report_interrupt()
+            return _console.report()
         if not isinstance(exc, (ValueError, OSError)):
             raise
         msg = str(exc).replace("\n", " ") or type(exc).__name__
