@@ -109,7 +109,7 @@ def crane_vs_baseline(rev, repeat):
 def other_plants(quick):
     import control
 
-    from dobadrc import Channel, RestToRest, Scenario, Sine, pendulum, simulate, two_mass
+    from dobadrc import Channel, RestToRest, Scenario, SineDisturbance, pendulum, simulate, two_mass
 
     cases = {
         "pendulum": (pendulum(), 2, 4.0, (6.0, 1.0, 0.2)),
@@ -118,7 +118,7 @@ def other_plants(quick):
     for name, (pl, n, beta, tun) in cases.items():
         ref = RestToRest(0.0, 0.5, 0.5, 2.5, r=n + 1)
         ch = Channel(0, 0, n, scheme="dob_adrc", beta=beta, tuning=tun, reference=ref)
-        sc = Scenario(pl, [ch], [Sine(1, 0.05, 3.0)], 4.0)
+        sc = Scenario(pl, [ch], [SineDisturbance(1, 0.05, 3.0)], 4.0)
         simulate(sc, record=False)
         tf = best(lambda sc=sc: simulate(sc, record=False))
         tr = best(lambda sc=sc: simulate(sc, "reference", record=False), 1)
@@ -172,11 +172,12 @@ LOAD = """
 import time, sys
 t = time.perf_counter()
 sys.path.insert(0, {d!r})
-from dobadrc import Plant, Channel, Constant, Scenario, simulate
+from dobadrc import Plant, Channel, ConstantReference, Scenario, simulate
 import userplant as m
 pl = Plant.from_functions(m.rhs, m.out, states=2, inputs=1, outputs=1,
                           params={{"J": 0.2, "b": 0.1}})
-ch = Channel(0, 0, 2, scheme="dob_adrc", beta=5.0, tuning=(4.0, 1.0, 0.3), reference=Constant(0.5))
+ch = Channel(0, 0, 2, scheme="dob_adrc", beta=5.0, tuning=(4.0, 1.0, 0.3),
+             reference=ConstantReference(0.5))
 simulate(Scenario(pl, [ch], (), 2.0), record=False)
 print(time.perf_counter() - t)
 """

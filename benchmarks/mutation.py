@@ -88,7 +88,7 @@ TESTS = [  # the decisive and fast ones first: -x stops at the first failure
     "tests/simulation/test_verdicts.py",
     "tests/simulation/test_sampled_options.py",
     "tests/codegen/test_export_c.py",
-    "tests/test_cli_sweep.py",
+    "tests/cli/test_sweep.py",
     "tests/experiments/crane/test_crane_sampled.py",
     "tests/simulation/test_generic_engine.py",
     "tests/plants/test_crane.py",

@@ -85,9 +85,9 @@ def numpy_loop(sc):
         if name == "SpecWaveform":
             w = math.exp(-(math.sin(0.2 * t) ** 2)) * math.sin(4 * t) * math.cos(t)
             return d.amplitude * w + (d.step if t >= d.step_time else 0.0)
-        if name == "Step":
+        if name == "StepDisturbance":
             return d.amplitude if t >= d.time else 0.0
-        if name == "Sine":
+        if name == "SineDisturbance":
             return d.amplitude * math.sin(d.omega * t + d.phase) if t >= d.start else 0.0
         raise ValueError(name)
 

@@ -7,17 +7,17 @@ runs this and more, and writes ``fig4_tracking.png`` and ``summary.json``).
 
 The flexible crane with its DC motors (Table I) moves from the upright rest pose to the rest
 pose with the end effector at (2.5, 2.5) m along Bezier references of its two flat outputs
-(``y1``: order 2, motor voltage E2; ``y2``: order 4, E1), under SPEC's disturbances added to
-the generalised forces.  Both schemes at SPEC's tuning.  The ISEs printed below are the
-README's table (``ISE_y1`` 0.0260089 / 0.0031831, ``ISE_y2`` 1.78852 / 0.0413685): DOB+ADRC
-lowers them by about 8x and 43x.
+(``y1``: order 2, motor voltage E2; ``y2``: order 4, E1), under the repaired specification's
+disturbances added to the generalised forces.  Both schemes at its tuning.  The ISEs printed
+below are the crane page's table (``ISE_y1`` 0.0260089 / 0.0031831, ``ISE_y2`` 1.78852 /
+0.0413685): DOB+ADRC lowers them by about 8x and 43x.
 """
 
 from dobadrc.experiments.crane import SCHEME_LABELS, SCHEMES, CraneScenario, simulate_crane
 from dobadrc.experiments.crane.runs import end_effector_error
 from dobadrc.simulation.plotting import plot_channels
 
-scenario = CraneScenario()  # SPEC section 2: force injection, T = 12 s
+scenario = CraneScenario()  # the repaired specification: force injection, T = 12 s
 runs = {s: simulate_crane(scenario, s) for s in SCHEMES}
 
 print(f"{'scheme':11s} {'ISE_y1':>10s} {'ISE_y2':>10s} {'end effector error':>19s}")

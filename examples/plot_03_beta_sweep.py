@@ -8,8 +8,8 @@ too).
 
 The controllers are designed with ``s * beta`` (both channels, everywhere beta appears:
 feedforward, observers, control laws, DO; eq 35) while the crane keeps its own gains, for
-21 scales ``s`` in [0.5, 1.5] and both schemes.  As in the paper's Fig. 5 (with SPEC's
-force injection), every run is stable, ``ISE_y1`` is smallest at an interior scale
+21 scales ``s`` in [0.5, 1.5] and both schemes.  As in the paper's Fig. 5 (with the repaired
+specification's force injection), every run is stable, ``ISE_y1`` is smallest at an interior scale
 (1.05 for ROESO-ADRC, 0.95 for DOB+ADRC) and ``ISE_y2`` grows with beta.
 """
 

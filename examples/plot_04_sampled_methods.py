@@ -9,10 +9,10 @@ reproduce --sample-time 0.001`` writes the same table into ``report.md`` and
 
 Each controller runs as a discrete one at ``Ts`` through a zero-order hold into the
 continuous crane (voltage injection, the first release's reading, so that the numbers are the
-README's table): ZOH, Tustin, forward Euler emulation and the direct z-domain design.  The
-table gives the change of ISE against the continuous design and the sample time from which
-the linearised sampled loop is unstable: Tustin stays within 0.3 % at 5 ms and is stable to
-about 10 ms; ZOH emulation loses stability below about 1 ms.
+sampled-data page's table): ZOH, Tustin, forward Euler emulation and the direct z-domain
+design.  The table gives the change of ISE against the continuous design and the sample time
+from which the linearised sampled loop is unstable: Tustin stays within 0.3 % at 5 ms and is
+stable to about 10 ms; ZOH emulation loses stability below about 1 ms.
 """
 
 from dobadrc import DOBADRC, tuning_from_bandwidth

@@ -18,7 +18,7 @@ away while the actuator is saturated, and the pendulum loses its trajectory (ISE
 import matplotlib.pyplot as plt
 import numpy as np
 
-from dobadrc import Channel, RestToRest, Scenario, Step, pendulum, simulate
+from dobadrc import Channel, RestToRest, Scenario, StepDisturbance, pendulum, simulate
 
 plant = pendulum()  # m = 1 kg, l = 0.5 m, b = 0.1 N m s/rad
 cases = {
@@ -32,7 +32,9 @@ for label, options in cases.items():
         output=0, input=0, order=2, scheme="dob_adrc", beta=4.0, tuning=(6.0, 1.0, 0.25),
         reference=RestToRest(0.0, np.pi / 2, t0=0.5, tf=1.0), sample_time=0.005, **options,
     )  # fmt: skip
-    res = simulate(Scenario(plant, [ch], [Step(input=1, amplitude=0.8, time=3.0)], t_final=5.0))
+    res = simulate(
+        Scenario(plant, [ch], [StepDisturbance(input=1, amplitude=0.8, time=3.0)], t_final=5.0)
+    )
     sig = res.signals()
     print(f"{label:40s} stable={res.stable} completed={res.completed} ISE={res.ISE(0):.4g}")
     ax_y.plot(sig["t"], np.degrees(sig["th.y"]), label=label)

@@ -19,7 +19,7 @@ DOB+ADRC's ISE is about 30x below ROESO-ADRC's at the same tuning.
 
 import numpy as np
 
-from dobadrc import Channel, Plant, RestToRest, Scenario, Step, simulate
+from dobadrc import Channel, Plant, RestToRest, Scenario, StepDisturbance, simulate
 
 
 def arm_rhs(t, x, u, p):
@@ -52,7 +52,7 @@ for scheme in ("roeso_adrc", "dob_adrc"):
         tuning=(6.0, 1.0, 0.2),  # wn [rad/s], zeta, eps (eq 16-17)
         reference=RestToRest(0.0, 1.0, t0=0.5, tf=2.5),
     )
-    sc = Scenario(plant, [ch], [Step(input=1, amplitude=0.2, time=3.5)], t_final=5.0)
+    sc = Scenario(plant, [ch], [StepDisturbance(input=1, amplitude=0.2, time=3.5)], t_final=5.0)
     results[scheme] = simulate(sc)
     r = results[scheme]
     print(f"{scheme:11s} engine={r.engine} stable={r.stable} ISE={r.ISE('th'):.4g}")

@@ -15,7 +15,7 @@ linearised at its equilibrium, and its figure.
 
 import control
 
-from dobadrc import Channel, Plant, RestToRest, Scenario, Sine, simulate
+from dobadrc import Channel, Plant, RestToRest, Scenario, SineDisturbance, simulate
 
 G = control.tf([4.0], [1.0, 0.2, 4.0]) * control.tf([1.0], [0.02, 1.0])
 plant = Plant.from_lti(control.ss(G), name="oscillator")
@@ -24,7 +24,7 @@ for scheme in ("roeso_adrc", "dob_adrc"):
         0, 0, 2, scheme=scheme, beta=4.0, tuning=(3.0, 1.0, 0.3),
         reference=RestToRest(0.0, 1.0, t0=0.5, tf=3.0),
     )  # fmt: skip
-    res = simulate(Scenario(plant, [ch], [Sine(0, 0.1, 2.0)], t_final=8.0))
+    res = simulate(Scenario(plant, [ch], [SineDisturbance(0, 0.1, 2.0)], t_final=8.0))
     print(
         f"{scheme:11s} stable={res.stable} spectral abscissa={res.spectral_abscissa:.3f} 1/s "
         f"ISE={res.ISE(0):.4g}"

@@ -17,7 +17,15 @@ narrowest beta interval (:func:`dobadrc.analysis.beta_interval`, exact on the no
 
 import matplotlib.pyplot as plt
 
-from dobadrc import Channel, RestToRest, Scenario, Step, design_from_paper, pendulum, simulate
+from dobadrc import (
+    Channel,
+    RestToRest,
+    Scenario,
+    StepDisturbance,
+    design_from_paper,
+    pendulum,
+    simulate,
+)
 from dobadrc.analysis import beta_interval
 
 plant = pendulum()
@@ -28,7 +36,9 @@ fig, ax = plt.subplots(figsize=(8, 4))
 for scheme, label in labels.items():
     ch = Channel(0, 0, 2, scheme=scheme, beta=beta, tuning=tuning,
                  reference=RestToRest(0.0, 1.0, t0=0.5, tf=2.0))  # fmt: skip
-    res = simulate(Scenario(plant, [ch], [Step(input=1, amplitude=0.5, time=3.0)], t_final=5.0))
+    res = simulate(
+        Scenario(plant, [ch], [StepDisturbance(input=1, amplitude=0.5, time=3.0)], t_final=5.0)
+    )
     iv = beta_interval(design_from_paper(scheme, 2, beta, *tuning))
     hi = iv["beta_scale_max"]
     print(

@@ -17,7 +17,7 @@ mass and length: which plants the design keeps stable.  Finally the tuner search
 
 import matplotlib.pyplot as plt
 
-from dobadrc import DOBADRC, Channel, Constant, Scenario, pendulum, tuning_from_bandwidth
+from dobadrc import DOBADRC, Channel, ConstantReference, Scenario, pendulum, tuning_from_bandwidth
 from dobadrc.analysis import beta_interval, loop_gain, loop_margins
 from dobadrc.design import discretize_controller
 from dobadrc.experiments.tune import TuneSettings, tune
@@ -35,7 +35,7 @@ print(f"beta scale interval ({iv['beta_scale_min']:.3g}, {iv['beta_scale_max']:.
 # %%
 # The stable region of the pendulum's mass and length (linearised at the operating point).
 ch = Channel(0, 0, 2, scheme="dob_adrc", beta=4.0, tuning=(4.0, 1.0, 0.25),
-             reference=Constant(0.2), sample_time=0.02)  # fmt: skip
+             reference=ConstantReference(0.2), sample_time=0.02)  # fmt: skip
 scenario = Scenario(pendulum(), [ch], t_final=2.0)
 rs = robust_set(scenario, spread=0.9, names=["m", "l"], samples=256)
 w = rs.worst()

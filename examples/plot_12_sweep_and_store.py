@@ -21,7 +21,7 @@ import tempfile
 import matplotlib.pyplot as plt
 import numpy as np
 
-from dobadrc import Channel, RestToRest, Scenario, Step, dc_motor, grid_points, run_sweep
+from dobadrc import Channel, RestToRest, Scenario, StepDisturbance, dc_motor, grid_points, run_sweep
 from dobadrc.results import load
 from dobadrc.store import open_store
 
@@ -30,7 +30,7 @@ ch = Channel(
     0, 0, 3, scheme="dob_adrc", beta=2.0, tuning=(5.0, 1.0, 0.3),
     reference=RestToRest(0.0, 1.0, t0=0.5, tf=3.0, r=4),
 )  # fmt: skip
-sc = Scenario(plant, [ch], [Step(input=1, amplitude=1e-3, time=4.0)], t_final=6.0)
+sc = Scenario(plant, [ch], [StepDisturbance(input=1, amplitude=1e-3, time=4.0)], t_final=6.0)
 points = grid_points(
     ["roeso_adrc", "dob_adrc"], np.linspace(0.5, 2.0, 7), {"J": [0.008, 0.01, 0.012]}, plant
 )

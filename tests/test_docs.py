@@ -1,11 +1,11 @@
-"""The documentation site (issue 17): complete, warning-free, its examples run and agree with
-the README.
+"""The documentation site: complete, warning-free, its examples run and agree with the
+guide's tables.
 
 * every name in a public module's ``__all__`` is in the API reference (``docs/api.rst``),
   and every parameter a numpydoc ``Parameters`` section documents exists in the signature;
 * ``sphinx-build -W`` (warnings are errors) builds a copy of ``docs/`` with every gallery
   example executed: each produced at least one figure, and the numbers they print are the
-  README's (read from the README's tables here, not typed in);
+  guide pages' (read from their tables here, not typed in);
 * the configuration reference lists every key of the schema the parser checks against.
 """
 
@@ -136,42 +136,57 @@ def _example_output(site, stem):
     return (site / "auto_examples" / f"{stem}.rst").read_text()
 
 
-def _readme_rows(prefix):
-    return [line for line in (ROOT / "README.md").read_text().splitlines()
-            if line.startswith(prefix)]  # fmt: skip
+def _doc_row(page, *first):
+    """The cells of the one row of a simple table in ``docs/guide/PAGE.rst`` starting with
+    ``first`` (cells are separated by two or more spaces, as the tables are written)."""
+    rows = [re.split(r"\s{2,}", line.strip())
+            for line in (ROOT / "docs" / "guide" / f"{page}.rst").read_text().splitlines()
+            if line.strip() and not line.startswith("=")]  # fmt: skip
+    (row,) = [r for r in rows if tuple(r[: len(first)]) == first]
+    return row
 
 
-def test_crane_example_prints_the_readme_ise_table(site):
+def test_crane_example_prints_the_crane_page_ise_table(site):
     out = _example_output(site, "plot_02_crane_reproduction")
     for scheme in ("ROESO-ADRC", "DOB+ADRC"):
-        (row,) = _readme_rows(f"| {scheme} | force (default) |")
-        ise_y1, ise_y2 = (c.strip() for c in row.split("|")[3:5])
+        row = _doc_row("crane", scheme, "force")
+        ise_y1, ise_y2 = row[2:4]
         line = next(ln for ln in out.splitlines() if ln.strip().startswith(scheme))
         assert ise_y1 in line.split() and ise_y2 in line.split(), (row, line)
 
 
-def test_sampled_example_prints_the_readme_table(site):
+def test_sampled_example_prints_the_sampled_page_table(site):
     out = _example_output(site, "plot_04_sampled_methods")
     n = 0
     for method in ("zoh", "tustin", "euler", "direct"):
         for scheme, label in (("roeso_adrc", "ROESO-ADRC"), ("dob_adrc", "DOB+ADRC")):
-            (readme,) = _readme_rows(f"| {method} | {label} |")
-            cells = [c.strip() for c in readme.split("|")[1:-1]]
+            cells = _doc_row("sampled", method, label)
             mine = next(ln for ln in out.splitlines() if ln.strip().startswith(
                 f"| {method} | {scheme} |"))  # fmt: skip
             got = [c.strip() for c in mine.split("|")[1:-1]]
-            # README: 0.5, 1, 2, 5 ms and the onset; the example runs 1, 2, 5 ms
-            assert got[2:] == cells[3:], (readme, mine)
+            # the page: 0.5, 1, 2, 5 ms and the onset; the example runs 1, 2, 5 ms
+            assert got[2:] == cells[3:], (cells, mine)
             n += 1
     assert n == 8
 
 
-def test_beta_sweep_example_finds_the_readme_minima(site):
+def test_beta_sweep_example_finds_the_crane_page_minima(site):
     out = _example_output(site, "plot_03_beta_sweep")
     assert "roeso_adrc  stable 21/21, ISE_y1 smallest at s = 1.05" in out
     assert "dob_adrc    stable 21/21, ISE_y1 smallest at s = 0.95" in out
-    readme = (ROOT / "README.md").read_text()
-    assert "s = 1.05 ROESO-ADRC, 0.95" in readme  # the claim the example reproduces
+    page = " ".join((ROOT / "docs/guide/crane.rst").read_text().split())
+    assert "s = 1.05 ROESO-ADRC, 0.95 DOB+ADRC" in page  # the claim the example reproduces
+
+
+def test_readme_headline_numbers_are_the_crane_page_numbers():
+    # the README's headline table repeats the crane page's force-injection ISEs
+    readme = (ROOT / "README.md").read_text().splitlines()
+    for scheme in ("ROESO-ADRC", "DOB+ADRC"):
+        row = _doc_row("crane", scheme, "force")
+        (line,) = [ln for ln in readme if ln.startswith(f"| {scheme} |")]
+        cells = [c.strip() for c in line.split("|")[1:-1]]
+        assert cells[1:3] == row[2:4], (cells, row)
+    assert len(readme) <= 150
 
 
 def test_config_reference_lists_every_schema_key(site):
@@ -184,3 +199,20 @@ def test_config_reference_lists_every_schema_key(site):
     assert "scenario field" not in html  # the crane table is rendered, not an error
     for name in ("voltage_limit", "observer_input", "table_dt", "motor_inductance"):
         assert f'<span class="pre">{name}</span>' in html
+
+
+def test_readme_example_runs_and_prints_its_verdicts(tmp_path):
+    # the README's own-plant example, as printed there, in a fresh process (Agg backend);
+    # its ISE is checked against the same loop run here through the config-free API
+    block = re.search(r"```python\n(.*?)```", (ROOT / "README.md").read_text(), re.S).group(1)
+    assert len(block.splitlines()) <= 20
+    env = {**os.environ, "MPLBACKEND": "Agg"}
+    out = subprocess.run([sys.executable, "-c", block], capture_output=True, text=True,
+                         cwd=tmp_path, env=env, timeout=600)  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    stable, tracked, ise = out.stdout.split()
+    assert (stable, tracked) == ("True", "True")
+    # analytic bound: if th stayed at 0 the ISE would be the integral of r^2 over [0, 5] s,
+    # 2 * 126/1287... ~ 3.2 rad^2 s for this move (0 -> 1 over 0.5-2.5 s, then 1); a loop that
+    # tracks has a small fraction of it
+    assert 0 < float(ise) < 0.1

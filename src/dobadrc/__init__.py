@@ -11,6 +11,13 @@ any of them from the paper's ``(wn, zeta, eps)`` at matched bandwidth.
 """
 
 import importlib
+import sys
+
+if sys.platform == "win32":  # pragma: no cover - refused, not tested
+    raise ImportError(
+        "dobadrc does not support Windows: its result store and output-folder locks use fcntl "
+        "(POSIX); run it under WSL, on Linux or on macOS"
+    )
 
 __version__ = "0.3.0"
 
@@ -19,7 +26,7 @@ __version__ = "0.3.0"
 _WHERE = {
     "chain": ".plants",
     "Channel": ".simulation",
-    "Constant": ".references",
+    "ConstantReference": ".references",
     "crane_plant": ".plants",
     "dc_motor": ".plants",
     "design_from_bandwidths": ".design",
@@ -47,12 +54,12 @@ _WHERE = {
     "Scenario": ".simulation",
     "simulate": ".simulation",
     "SimulationResult": ".simulation",
-    "Sine": ".disturbances",
+    "SineDisturbance": ".disturbances",
     "SolverSettings": ".simulation",
     "SpecWaveform": ".disturbances",
-    "Step": ".disturbances",
+    "StepDisturbance": ".disturbances",
     "SweepPoint": ".simulation",
-    "Tabulated": ".disturbances",
+    "TabulatedDisturbance": ".disturbances",
     "Tuning": ".design",
     "tuning_from_bandwidth": ".design",
     "two_mass": ".plants",

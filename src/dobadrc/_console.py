@@ -1,10 +1,9 @@
-"""Ctrl-C in the ``dobadrc`` command; only :func:`run` installs anything (importing dobadrc
-changes no signal handling).  The first Ctrl-C raises ``KeyboardInterrupt``, the command's
-``finally`` blocks close its files, store and workers, and the process ends with one line and
-status 130, at the latest :data:`GRACE_S` later (a watchdog: Python drops an interrupt raised
-in a callback or finaliser, and libraries turn it into their own errors).  A second Ctrl-C
-ends it at once.  It ends with ``os._exit``: an interrupt inside numba, llvmlite or a C
-extension's import leaves objects whose finalisers abort the interpreter at exit."""
+"""Ctrl-C in the ``dobadrc`` command (only :func:`run` installs anything).  The first raises
+``KeyboardInterrupt``; the command's ``finally`` blocks close its files, store and workers; it
+ends with one line and status 130, at most :data:`GRACE_S` later (a watchdog: Python drops an
+interrupt raised in a callback, libraries turn it into their own errors).  A second Ctrl-C
+ends it at once.  ``os._exit``: objects an interrupt left inside numba or llvmlite abort
+the interpreter in their finalisers."""
 
 import os
 import signal
@@ -13,6 +12,7 @@ import threading
 
 GRACE_S = 1.0  #: the longest the command may take to unwind after a first Ctrl-C
 _came, _installed, _said = threading.Event(), threading.Event(), threading.Event()
+_once = threading.Lock()  # one thread (main or watchdog) ends the process
 
 
 def interrupted() -> bool:
@@ -33,9 +33,9 @@ def report() -> int:
     return 130
 
 
-def _end(code: int, _once=threading.Lock()) -> None:
+def _end(code: int) -> None:
     if not _once.acquire(blocking=False):
-        threading.Event().wait()  # the other thread (main or watchdog) is ending it now
+        threading.Event().wait()  # the other thread is ending it now
     if code == 130:
         _said.set()
         print("dobadrc: interrupted", file=sys.stderr)
@@ -76,6 +76,10 @@ def run(early=()) -> None:
     except BrokenPipeError:  # ``dobadrc ... | head``: end quietly, as SIGPIPE would
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         code = 141
+    except BaseException:  # e.g. numpy's import turns an interrupt into an ImportError
+        if interrupted():
+            _end(130)
+        raise
     if interrupted():  # dropped, or turned into a library's own end
         _end(130)
     sys.exit(code)

@@ -1,13 +1,14 @@
 """Exogenous disturbances added to a plant input: one implementation, used by the Python
 objects and compiled by the engine.
 
-======================  ==========================================================
-:class:`Step`           ``amplitude * [t >= time]``
-:class:`Sine`           ``amplitude * sin(omega t + phase) * [t >= start]``
-:class:`SpecWaveform`   SPEC section 2: ``amplitude * w(t) + step * [t >= step_time]``,
-                        ``w(t) = exp(-sin^2(0.2 t)) sin(4 t) cos(t)``
-:class:`Tabulated`      a user function ``d(t)``, tabulated every ``dt`` (cubic)
-======================  ==========================================================
+=============================  ==========================================================
+:class:`StepDisturbance`       ``amplitude * [t >= time]``
+:class:`SineDisturbance`       ``amplitude * sin(omega t + phase) * [t >= start]``
+:class:`SpecWaveform`          the crane experiment's waveform (the repaired specification):
+                               ``amplitude * w(t) + step * [t >= step_time]``,
+                               ``w(t) = exp(-sin^2(0.2 t)) sin(4 t) cos(t)``
+:class:`TabulatedDisturbance`  a user function ``d(t)``, tabulated every ``dt`` (cubic)
+=============================  ==========================================================
 
 Each names the plant ``input`` (index) it is added to; units are that input's.
 """
@@ -26,10 +27,10 @@ __all__ = [
     "DIST_SPEC",
     "DIST_STEP",
     "DIST_TABLE",
-    "Sine",
+    "SineDisturbance",
     "SpecWaveform",
-    "Step",
-    "Tabulated",
+    "StepDisturbance",
+    "TabulatedDisturbance",
     "disturbance_value",
     "spec_waveform",
 ]
@@ -50,7 +51,7 @@ def _input(owner, v):
 
 
 @dataclass(frozen=True)
-class Step:
+class StepDisturbance:
     """``amplitude`` added to plant input ``input`` from ``time`` [s] on."""
 
     input: int
@@ -72,7 +73,7 @@ class Step:
 
 
 @dataclass(frozen=True)
-class Sine:
+class SineDisturbance:
     """``amplitude sin(omega t + phase)`` [input units] on ``input`` for ``t >= start``."""
 
     input: int
@@ -126,7 +127,7 @@ class SpecWaveform:
 
 
 @dataclass(frozen=True)
-class Tabulated:
+class TabulatedDisturbance:
     """A user function ``function(t)`` (vectorised) tabulated every ``dt`` [s] on ``input``."""
 
     input: int

@@ -8,7 +8,7 @@ and compiled by the engine.
       psi_r(tau) = sum_{k=r+1}^{2r+1} C(2r+1, k) tau^k (1 - tau)^(2r+1-k)
 
   For ``r = 4`` this is ``tau^5 (126 - 420 tau + 540 tau^2 - 315 tau^3 + 70 tau^4)``.
-* :class:`Constant`: ``r = value``.
+* :class:`ConstantReference`: ``r = value``.
 * :class:`FunctionReference`: a user function ``r(t)`` (and optionally its n-th derivative,
   for the feedforward), tabulated every ``dt`` and interpolated (cubic Catmull-Rom).
 
@@ -27,7 +27,7 @@ from ._numba import stable_njit
 from ._tables import catmull_rom, tabulate
 
 __all__ = [
-    "Constant",
+    "ConstantReference",
     "FunctionReference",
     "REF_BEZIER",
     "REF_CONSTANT",
@@ -142,7 +142,7 @@ class RestToRest:
 
 
 @dataclass(frozen=True)
-class Constant:
+class ConstantReference:
     """A constant reference ``r(t) = value`` (a set point)."""
 
     value: float = 0.0

@@ -155,7 +155,7 @@ def test_robust_bad_input_is_one_line(capsys, extra, msg):
 
 def test_plant_intervals_bracket_a_stability_change_of_the_linearised_crane(capsys):
     # reference: the spectral abscissa of the linearised loop (stability.py) just inside and
-    # outside each end; and the README's known limit: L1 + 10 % destabilises DOB+ADRC
+    # outside each end; and the known limit (docs/guide/limits.rst): L1 + 10 % destabilises DOB+ADRC
     import json
 
     from dobadrc.experiments.crane import CraneScenario

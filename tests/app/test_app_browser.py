@@ -161,7 +161,9 @@ def test_page_end_to_end(app, tmp_path):
         assert all(counts[n] > 100 for n in PLOTS), counts  # every plot has its data
         assert page.locator("canvas").count() >= len(PLOTS)
         ise0 = _ise(page, "y1")
-        assert ise0 == pytest.approx(0.0031831, rel=1e-4)  # README: DOB+ADRC, force injection
+        assert ise0 == pytest.approx(
+            0.0031831, rel=1e-4
+        )  # docs/guide/crane.rst: DOB+ADRC, force injection
 
         box = page.locator(".y1-wn input")
         box.fill("5")

@@ -161,16 +161,16 @@ def test_generated_code_is_clean_under_sanitizers(tmp_path):
 
 @pytest.mark.parametrize(
     ("ts", "scheme", "channel", "printed", "digits"),
-    [  # README "C export" section, as printed; measured 4.0136e-4, 1.00544, 13.5987, 68.536
+    [  # docs/guide/c_export.rst, as printed; measured 4.0136e-4, 1.00544, 13.5987, 68.536
         (1e-3, "roeso_adrc", 0, 4e-4, 0.5e-4),
         (1e-3, "roeso_adrc", 1, 1.0, 0.05),
         (1e-3, "dob_adrc", 1, 13.6, 0.05),
         (5e-3, "dob_adrc", 1, 68.0, 1.0),
     ],
 )
-def test_readme_float_error_estimates(ts, scheme, channel, printed, digits):
+def test_documented_float_error_estimates(ts, scheme, channel, printed, digits):
     # the source is float_error_bound itself (an empirical, seeded estimate): this pins the
-    # README's figures to their printed digits, and the y2 direct term D_e it explains them by
+    # C export page's figures to their printed digits and the y2 direct term D_e behind them
     from dobadrc.codegen import float_error_bound
     from dobadrc.experiments.crane import CraneScenario
     from dobadrc.simulation import build
@@ -178,6 +178,6 @@ def test_readme_float_error_estimates(ts, scheme, channel, printed, digits):
 
     dc = discrete_controllers(build(CraneScenario(sample_time=ts).to_scenario(scheme)))[channel]
     assert abs(float_error_bound(dc) - printed) <= digits
-    if channel == 1:  # README: D_e about -7e5 at 1 ms, -4.6e5 to -4.8e5 at 5 ms
+    if channel == 1:  # the page: D_e about -7e5 at 1 ms, -4.6e5 to -4.8e5 at 5 ms
         lo, hi = (-7.1e5, -6.7e5) if ts == 1e-3 else (-4.85e5, -4.55e5)
         assert lo <= dc.system.D[0, 0] <= hi

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from dobadrc import Channel, Constant, Plant, Scenario, SolverSettings, simulate
+from dobadrc import Channel, ConstantReference, Plant, Scenario, SolverSettings, simulate
 
 A = np.array([[0.0, 1.0, 0.0, 0.0], [-2.0, -0.5, 0.3, 0.0],
               [0.0, 0.0, 0.0, 1.0], [0.4, 0.0, -3.0, -0.8]])  # fmt: skip
@@ -80,7 +80,7 @@ def test_a_two_input_two_output_loop_matches_the_loop_written_here(engine, kind)
             scheme="dob_adrc",
             beta=float(B[2 * i + 1, i]),
             tuning=(3.0, 1.0, 0.25),
-            reference=Constant(R[i]),
+            reference=ConstantReference(R[i]),
             feedforward=False,
             name=f"y{i}",
         )  # fmt: skip

@@ -5,7 +5,16 @@ import control
 import numpy as np
 import pytest
 
-from dobadrc import Channel, RestToRest, Scenario, SolverSettings, Step, chain, pendulum, simulate
+from dobadrc import (
+    Channel,
+    RestToRest,
+    Scenario,
+    SolverSettings,
+    StepDisturbance,
+    chain,
+    pendulum,
+    simulate,
+)
 from dobadrc.analysis.loops import nominal_loop
 from dobadrc.experiments.crane import CraneScenario, simulate_crane
 from dobadrc.experiments.crane.runs import end_effector_error
@@ -14,7 +23,7 @@ from dobadrc.experiments.crane.runs import end_effector_error
 def _pendulum(scheme, **kw):
     ch = Channel(0, 0, order=2, scheme=scheme, beta=4.0, tuning=(6.0, 1.0, 0.2),
                  reference=RestToRest(0.0, 1.0, 0.5, 1.1), **kw)  # fmt: skip
-    return Scenario(pendulum(), [ch], [Step(1, 0.3, 3.5)], t_final=5.0)
+    return Scenario(pendulum(), [ch], [StepDisturbance(1, 0.3, 3.5)], t_final=5.0)
 
 
 @pytest.mark.parametrize("scheme", ["leso_adrc", "pid"])
@@ -38,7 +47,7 @@ def test_loop_on_the_chain_equals_python_control(scheme):
     # chain e'' = u + xi with r = 0 and a unit xi step at t = 1: e(t) is the step response of
     # the nominal loop's e/xi, computed by python-control from the controller's realisation
     ch = Channel(0, 0, order=2, scheme=scheme, beta=1.0, tuning=(2.0, 1.0, 0.25))
-    sc = Scenario(chain(2), [ch], [Step(1, 1.0, 1.0)], t_final=8.0,
+    sc = Scenario(chain(2), [ch], [StepDisturbance(1, 1.0, 1.0)], t_final=8.0,
                   solver=SolverSettings(rtol=1e-10, atol=1e-12, output_dt=0.001))  # fmt: skip
     res = simulate(sc)
     t = res.signals()["t"]

@@ -15,7 +15,7 @@ import textwrap
 SCRIPT = textwrap.dedent(
     """
     import numpy as np
-    from dobadrc import Channel, Constant, Plant, Scenario, Step, simulate
+    from dobadrc import Channel, ConstantReference, Plant, Scenario, StepDisturbance, simulate
     from dobadrc.experiments.crane import CraneScenario, simulate_crane
     from dobadrc.plants import chain
 
@@ -31,8 +31,8 @@ SCRIPT = textwrap.dedent(
                               params={"g": 9.81})
     for plant in (pl, chain(2, 1.0)):
         ch = Channel(0, 0, 2, scheme="dob_adrc", beta=1.0, tuning=(4.0, 1.0, 0.2),
-                     reference=Constant(0.1))
-        simulate(Scenario(plant, [ch], [Step(0, 0.1, 1.0)], 3.0), record=False)
+                     reference=ConstantReference(0.1))
+        simulate(Scenario(plant, [ch], [StepDisturbance(0, 0.1, 1.0)], 3.0), record=False)
     print("done")
     """
 )

@@ -12,13 +12,13 @@ import pytest
 from dobadrc import (
     DOBADRC,
     Channel,
-    Constant,
+    ConstantReference,
     Plant,
     RestToRest,
     Scenario,
-    Sine,
+    SineDisturbance,
     SolverSettings,
-    Step,
+    StepDisturbance,
     chain,
     dc_motor,
     pendulum,
@@ -53,7 +53,7 @@ def _scenario(case, scheme):
         0, 0, n, scheme=scheme, beta=beta, tuning=tun,
         reference=RestToRest(0.0, 0.5, 0.5, 2.5, r=n + 1),
     )  # fmt: skip
-    dist = (Sine(d_in if d_in is not None else 0, 0.05, 3.0),)
+    dist = (SineDisturbance(d_in if d_in is not None else 0, 0.05, 3.0),)
     return Scenario(plant, [ch], dist, 6.0, TIGHT)
 
 
@@ -249,7 +249,7 @@ def test_uncompilable_plant_warns_and_runs_reference():
         pl = Plant.from_functions(f, h, states=2, inputs=1, outputs=1, params={"b": 0.5})
     assert not pl.compiled and pl.why_not_compiled
     ch = Channel(0, 0, 2, scheme="roeso_adrc", beta=1.0, tuning=(3.0, 1.0, 0.3),
-                 reference=Constant(0.3))  # fmt: skip
+                 reference=ConstantReference(0.3))  # fmt: skip
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         r = simulate(Scenario(pl, [ch], (), 5.0))
@@ -268,8 +268,8 @@ def test_user_built_controller_shows_the_wiring_pitfall_on_the_pendulum():
     out = {}
     for wiring in ("v", "u"):
         c = DOBADRC(2, beta, t, inner_observer_input=wiring)
-        ch = Channel(0, 0, controller=c, reference=Constant(r))
-        sc = Scenario(pl, [ch], [Step(1, d, 0.5)], 30.0, SolverSettings(output_dt=0.05))
+        ch = Channel(0, 0, controller=c, reference=ConstantReference(r))
+        sc = Scenario(pl, [ch], [StepDisturbance(1, d, 0.5)], 30.0, SolverSettings(output_dt=0.05))
         out[wiring] = simulate(sc).signals()["th.e"][-1]
     assert abs(out["v"]) < 1e-6
     from scipy.optimize import brentq
@@ -296,8 +296,10 @@ def test_lti_stability_matches_closed_loop_eigenvalues(scheme, stable):
     # (independent closed-loop matrices: abscissa -3.13 and +0.188)
     P = control.tf2ss(control.tf([1.0], [0.05, 1.0, 0.0, 0.0]))
     pl = Plant.from_lti(P)
-    ch = Channel(0, 0, 2, scheme=scheme, beta=1.0, tuning=(4.0, 1.0, 0.2), reference=Constant(0))
-    res = simulate(Scenario(pl, [ch], [Step(0, 0.01, 1.0)], 20.0), record=False)
+    ch = Channel(
+        0, 0, 2, scheme=scheme, beta=1.0, tuning=(4.0, 1.0, 0.2), reference=ConstantReference(0)
+    )
+    res = simulate(Scenario(pl, [ch], [StepDisturbance(0, 0.01, 1.0)], 20.0), record=False)
     want = _closed_loop_abscissa(P.A, P.B, P.C, ch.design().system())
     # measured equal to the last bit: the plant is linear, so its central differences are
     # exact to rounding, and the controller's matrices enter as they are
@@ -351,8 +353,8 @@ def test_plant_from_nlsys_runs_compiled_like_the_library_plant():
     assert pl.compiled
     ch = Channel(0, 0, 2, scheme="dob_adrc", beta=4.0, tuning=(6.0, 1.0, 0.2),
                  reference=RestToRest(0.0, 0.5, 0.5, 2.5))  # fmt: skip
-    a = simulate(Scenario(pl, [ch], [Step(1, 0.1, 3.0)], 4.0), record=False)
-    b = simulate(Scenario(lib, [ch], [Step(1, 0.1, 3.0)], 4.0), record=False)
+    a = simulate(Scenario(pl, [ch], [StepDisturbance(1, 0.1, 3.0)], 4.0), record=False)
+    b = simulate(Scenario(lib, [ch], [StepDisturbance(1, 0.1, 3.0)], 4.0), record=False)
     assert a.engine == "fast" and a.ISE(0) == pytest.approx(b.ISE(0), rel=1e-9)
 
 
@@ -362,7 +364,7 @@ def test_sampled_user_plant_fast_equals_discrete_controller_reference(kw):
     # sample with scipy between samples (one sample step implementation for both)
     ch = Channel(0, 0, 2, scheme="dob_adrc", beta=4.0, tuning=(5.0, 1.0, 0.25),
                  reference=RestToRest(0.0, 0.5, 0.5, 2.5), sample_time=0.01, **kw)  # fmt: skip
-    sc = Scenario(pendulum(), [ch], [Step(1, 0.2, 3.0)], 4.0, TIGHT)
+    sc = Scenario(pendulum(), [ch], [StepDisturbance(1, 0.2, 3.0)], 4.0, TIGHT)
     fast = simulate(sc, record=False)
     ref = simulate(sc, "reference", record=False)
     assert fast.completed and ref.completed

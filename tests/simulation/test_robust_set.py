@@ -2,7 +2,7 @@
 
 References: the one-parameter scale interval (``param_scale_interval``, a bisection on the
 same linearisation) for the grid verdicts; the fast engine's nonlinear Monte Carlo runs of
-the same plants for the agreement that the README reports."""
+the same plants for the agreement that docs/guide/robustness.rst reports."""
 
 import json
 

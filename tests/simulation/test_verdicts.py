@@ -68,7 +68,7 @@ def test_verdict_matches_python_control(scheme, ts):
 
 
 def test_crane_verdicts_zoh_unstable_tustin_stable_at_1ms():
-    # README sampled-data table (voltage variant): ZOH DOB+ADRC unstable from 0.71 ms,
+    # docs/guide/sampled.rst table (voltage variant): ZOH DOB+ADRC unstable from 0.71 ms,
     # tustin stable to ~9.7 ms; the 1 ms ZOH run completes (12 s) yet is unstable
     zoh = simulate_crane(CraneScenario(disturbance="voltage", sample_time=1e-3,
                                        discretization="zoh"), "dob_adrc", record=False)  # fmt: skip

@@ -118,19 +118,19 @@ def _perturbed_fields():
     Channel, Scenario or SolverSettings without an entry here fails the completeness check."""
     import dataclasses
 
-    from dobadrc import Channel, Constant, Scenario, SolverSettings, Step
+    from dobadrc import Channel, ConstantReference, Scenario, SolverSettings, StepDisturbance
     from dobadrc.design import LESOTuning
 
     chan = {
         "output": 1, "input": 1, "order": 3, "scheme": "roeso_adrc",
         "beta": math.nextafter(1.0, 2.0), "tuning": (2.0, 1.0, 0.2), "eps_on": "controller",
-        "reference": Constant(0.5), "feedforward": False, "beta_scale": 0.9,
+        "reference": ConstantReference(0.5), "feedforward": False, "beta_scale": 0.9,
         "sample_time": 0.01, "discretization": "zoh", "limit": 5.0, "rate_limit": 50.0,
         "delay": True, "observer_input": "command", "name": "other",
         "tracking_band": 0.1, "controller": None,
     }  # fmt: skip
     solver = {"rtol": 1e-9, "atol": 1e-9, "output_dt": 0.02, "max_steps": 999, "norm_size": 7}
-    scen = {"disturbances": (Step(0, 1.0, 2.0),), "t_final": 4.0, "params": {"k": 2.0},
+    scen = {"disturbances": (StepDisturbance(0, 1.0, 2.0),), "t_final": 4.0, "params": {"k": 2.0},
             "x0": [0.1, 0.0], "name": "renamed"}  # fmt: skip
     fields = {f.name for f in dataclasses.fields(Channel)}
     assert set(chan) == fields, fields ^ set(chan)

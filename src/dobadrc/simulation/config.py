@@ -50,15 +50,15 @@ import numpy as np
 
 from .._files import protect
 from .._toml import read_toml
-from ..disturbances import Sine, SpecWaveform, Step
+from ..disturbances import SineDisturbance, SpecWaveform, StepDisturbance
 from ..plants import BUILTIN, Plant
-from ..references import Constant, RestToRest
+from ..references import ConstantReference, RestToRest
 from .config_schema import table
 from .loop import Channel, Scenario, SolverSettings
 
 __all__ = ["load_config", "scenario_from_config"]
 
-_DIST = {"step": Step, "sine": Sine, "spec": SpecWaveform}
+_DIST = {"step": StepDisturbance, "sine": SineDisturbance, "spec": SpecWaveform}
 
 
 def _err(field, msg):
@@ -264,7 +264,9 @@ def _reference(d, field):
             raise _err(field, str(exc)) from None
     if kind == "constant":
         _unknown(d, table("reference_constant").names(), field)
-        return Constant(_number(d.get("value", Constant().value), f"{field}.value"))
+        return ConstantReference(
+            _number(d.get("value", ConstantReference().value), f"{field}.value")
+        )
     raise _err(f"{field}.kind", f"must be bezier or constant (got {kind!r})")
 
 

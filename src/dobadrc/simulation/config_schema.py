@@ -16,8 +16,8 @@ import functools
 import inspect
 from dataclasses import dataclass
 
-from ..disturbances import Sine, SpecWaveform, Step
-from ..references import Constant, RestToRest
+from ..disturbances import SineDisturbance, SpecWaveform, StepDisturbance
+from ..references import ConstantReference, RestToRest
 from .loop import Channel, SolverSettings
 
 __all__ = ["REQUIRED", "ConfigKey", "ConfigTable", "Note", "config_tables", "table"]
@@ -302,18 +302,18 @@ def config_tables() -> tuple:
             "A constant set point.",
             (
                 ConfigKey("kind", "string", _KIND, REQUIRED),
-                ConfigKey("value", "number", "the set point", _arg(Constant, "value")),
+                ConfigKey("value", "number", "the set point", _arg(ConstantReference, "value")),
             ),
         ),
         _disturbance(
             "step",
-            Step,
+            StepDisturbance,
             "amplitude * [t >= time] added to a plant input.",
             {"amplitude": "height [input units]", "time": "when [s]"},
         ),
         _disturbance(
             "sine",
-            Sine,
+            SineDisturbance,
             "amplitude * sin(omega t + phase) for t >= start.",
             {"amplitude": "[input units]", "omega": "[rad/s]", "phase": "[rad]", "start": "[s]"},
         ),

@@ -29,7 +29,7 @@ from ..design import (
     design_from_paper,
     make_controller,
 )
-from ..references import Constant, FunctionReference, RestToRest
+from ..references import ConstantReference, FunctionReference, RestToRest
 
 __all__ = ["Channel", "Scenario", "SolverSettings"]
 
@@ -102,8 +102,8 @@ class Channel:
         Instead of ``controller``: a scheme name (``"roeso_adrc"``, ``"dob_adrc"``), the
         input gain ``beta`` (output units / input unit / s^n), and a
         :class:`~dobadrc.design.Tuning` or ``(wn, zeta, eps)`` (eq 16-17).
-    reference : RestToRest, Constant or FunctionReference
-        ``r(t)``; default ``Constant(0)``.
+    reference : RestToRest, ConstantReference or FunctionReference
+        ``r(t)``; default ``ConstantReference(0)``.
     feedforward : bool or float
         ``True``: ``u_ff = r^(n) / (beta_scale * beta)``; ``False``: none; a number: that gain.
     beta_scale : float
@@ -130,7 +130,7 @@ class Channel:
     beta: float | None = None
     tuning: object = None
     eps_on: str = "observer"
-    reference: object = field(default_factory=Constant)
+    reference: object = field(default_factory=ConstantReference)
     feedforward: object = True
     beta_scale: float = 1.0
     sample_time: float | None = None
@@ -179,8 +179,10 @@ class Channel:
                 object.__setattr__(self, "tuning", key)
             # validates the tuning against n and the scheme
             _designed(self.scheme, int(self.order), float(self.beta), self.tuning, self.eps_on)
-        if not isinstance(self.reference, (RestToRest, Constant, FunctionReference)):
-            raise ValueError("channel reference must be RestToRest, Constant or FunctionReference")
+        if not isinstance(self.reference, (RestToRest, ConstantReference, FunctionReference)):
+            raise ValueError(
+                "channel reference must be RestToRest, ConstantReference or FunctionReference"
+            )
         if self.eps_on not in ("observer", "controller"):
             raise ValueError(f"channel eps_on must be observer or controller ({self.eps_on!r})")
         b = self.beta_scale

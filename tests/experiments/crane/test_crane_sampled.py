@@ -92,7 +92,7 @@ def test_command_and_applied_input_differ_by_the_injected_voltage():
 
 @pytest.mark.parametrize("scheme", SCHEMES)
 def test_observers_fed_applied_input_do_not_wind_up(scheme):
-    # Measured (README): with |E1| <= 640 V, |E2| <= 8 V (E2 saturates ~6 % of the time),
+    # Measured (docs/guide/sampled.rst): with |E1| <= 640 V, |E2| <= 8 V (E2 saturates ~6 %),
     # observers reading the applied input keep both loops stable and on target; reading
     # the raw command they wind up and the crane diverges.
     lim = (640.0, 8.0)

@@ -22,7 +22,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from ...disturbances import Step
+from ...disturbances import StepDisturbance
 from ...plants import chain, dc_motor, pendulum, two_mass
 from ...references import RestToRest
 from ...simulation import Channel, Scenario
@@ -66,25 +66,25 @@ CASES = (
     CompareCase("crane", _crane, "the paper's flexible crane (SPEC section 2)"),
     CompareCase(
         "pendulum",
-        _single(pendulum(), 2, 4.0, (6.0, 1.0, 0.2), (0.5, 1.1), Step(1, 0.3, 3.5), 5.0,
+        _single(pendulum(), 2, 4.0, (6.0, 1.0, 0.2), (0.5, 1.1), StepDisturbance(1, 0.3, 3.5), 5.0,
                 "pendulum"),
         "pendulum with friction, torque input (n = 2)",
     ),
     CompareCase(
         "dc_motor",
-        _single(dc_motor(), 3, 2.0, (4.0, 1.0, 0.2), (0.5, 3.7), Step(1, 0.02, 5.0), 8.0,
+        _single(dc_motor(), 3, 2.0, (4.0, 1.0, 0.2), (0.5, 3.7), StepDisturbance(1, 0.02, 5.0), 8.0,
                 "dc_motor"),
         "DC motor with inductance, voltage input, position output (n = 3)",
     ),
     CompareCase(
         "two_mass",
-        _single(two_mass(), 4, 25000.0, (10.0, 1.0, 0.1), (0.5, 3.5), Step(1, 0.1, 5.0), 8.0,
-                "two_mass"),
+        _single(two_mass(), 4, 25000.0, (10.0, 1.0, 0.1), (0.5, 3.5),
+                StepDisturbance(1, 0.1, 5.0), 8.0, "two_mass"),
         "two-mass drive, flexible shaft, load position (n = 4)",
     ),
     CompareCase(
         "chain2",
-        _single(chain(2), 2, 1.0, (2.0, 1.0, 0.2), (0.5, 3.7), Step(1, 1.0, 5.0), 8.0,
+        _single(chain(2), 2, 1.0, (2.0, 1.0, 0.2), (0.5, 3.7), StepDisturbance(1, 1.0, 5.0), 8.0,
                 "chain2"),
         "the nominal chain e'' = u + xi (n = 2)",
     ),

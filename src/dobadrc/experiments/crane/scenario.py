@@ -56,7 +56,7 @@ import numpy as np
 
 from ..._toml import read_toml
 from ...design import DISCRETIZATIONS, tuning_from_bandwidth
-from ...disturbances import Sine, SpecWaveform, Tabulated
+from ...disturbances import SineDisturbance, SpecWaveform, TabulatedDisturbance
 from ...plants import PARAM_NAMES, CraneParams, crane_plant, flat_output_rows, input_gains
 from ...plants import rest_pose as _rest_pose
 from ...references import RestToRest
@@ -298,12 +298,15 @@ class CraneScenario:
             dist = (SpecWaveform(d1, 10.0, 5.0, 5.0), SpecWaveform(d2, 1.0, 0.5, 5.0))
         elif self.waveform == "sine":
             a1, a2 = self.sine_amplitude
-            dist = (Sine(d1, a1, self.sine_omega), Sine(d2, a2, self.sine_omega))
+            dist = (
+                SineDisturbance(d1, a1, self.sine_omega),
+                SineDisturbance(d2, a2, self.sine_omega),
+            )
         else:
             fn = self.disturbance_function
             dist = (
-                Tabulated(d1, lambda t: _row(fn, t, 0), self.table_dt),
-                Tabulated(d2, lambda t: _row(fn, t, 1), self.table_dt),
+                TabulatedDisturbance(d1, lambda t: _row(fn, t, 0), self.table_dt),
+                TabulatedDisturbance(d2, lambda t: _row(fn, t, 1), self.table_dt),
             )
         # the first release's error norm averaged over 22 padded slots: kept (exact numbers)
         solver = self.solver if self.solver.norm_size else replace(self.solver, norm_size=22)

@@ -271,7 +271,8 @@ def test_importing_dobadrc_changes_no_signal_handling():
 
     code = ("import signal, sys; before = (signal.getsignal(signal.SIGINT), sys.unraisablehook)\n"
             "import importlib, dobadrc, dobadrc._console, dobadrc.__main__\n"
-            "assert importlib.import_module('dobadrc.cli.main').main(['design', '--scheme', 'roeso_adrc', '--order', '2', '--beta', '1', '--wn', '1', '--zeta', '1', '--eps', '0.2']) == 0\n"
+            "args = 'design --scheme roeso_adrc --order 2 --beta 1 --wn 1 --zeta 1 --eps 0.2'\n"
+            "assert importlib.import_module('dobadrc.cli.main').main(args.split()) == 0\n"
             "assert (signal.getsignal(signal.SIGINT), sys.unraisablehook) == before\n"
             "print(signal.getsignal(signal.SIGINT) is signal.default_int_handler)")  # fmt: skip
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
@@ -334,6 +335,45 @@ def test_ctrl_c_turned_into_an_error_or_dropped_by_a_library_still_counts(mode, 
         assert (out.returncode, out.stderr) == (0, "")
     assert ("ran to its end" in out.stdout) == (how == "dropped")
 
+
+
+#: the command's import is interrupted inside a C extension's import, which turns the interrupt
+#: into an ImportError (seen: numpy's "PyCapsule_Import could not import module datetime",
+#: 1 of 8 interrupts at 50 ms under load, ended in a traceback and status 1)
+_IMPORT_TURNED = """
+import importlib.abc, os, signal, sys, time
+
+class Finder(importlib.abc.MetaPathFinder):
+    def find_spec(self, name, path, target=None):
+        if name != "dobadrc.cli.main":
+            return None
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.5)
+        except KeyboardInterrupt:
+            raise ImportError("PyCapsule_Import could not import module datetime") from None
+
+sys.meta_path.insert(0, Finder())
+if sys.argv[1] == "console":
+    from dobadrc._console import run
+    run()
+else:  # the control: Python's own handler
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    importlib.import_module("dobadrc.cli.main")
+"""
+
+
+@pytest.mark.parametrize("mode", ["console", "python"])
+def test_ctrl_c_turned_into_an_import_error_is_an_interrupt(mode):
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-c", _IMPORT_TURNED, mode], capture_output=True,
+                         text=True, timeout=60, preexec_fn=_sigint_default)  # fmt: skip
+    if mode == "console":
+        assert (out.returncode, out.stderr) == (130, "dobadrc: interrupted\n")
+    else:  # the control: a traceback ending in the ImportError, status 1
+        assert out.returncode == 1 and "ImportError: PyCapsule_Import" in out.stderr
 
 #: a command that prints, then is interrupted inside a step that leaves an object half built
 #: whose finaliser aborts the interpreter (as llvmlite's did: a CI run ended with "free():

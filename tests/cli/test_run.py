@@ -3,8 +3,7 @@
 import pytest
 
 from dobadrc.cli import main
-
-from .configs import PENDULUM
+from tests.configs import PENDULUM
 
 GOOD = PENDULUM  # tests/configs.py
 
@@ -71,7 +70,15 @@ def test_user_function_with_wrong_shape(tmp_path, capsys):
 def test_leso_with_gao_bandwidths_runs_the_design_it_names(tmp_path):
     import json
 
-    from dobadrc import LESOADRC, Channel, Constant, LESOTuning, Scenario, pendulum, simulate
+    from dobadrc import (
+        LESOADRC,
+        Channel,
+        ConstantReference,
+        LESOTuning,
+        Scenario,
+        pendulum,
+        simulate,
+    )
 
     cfg = tmp_path / "c.toml"
     cfg.write_text(GOOD.replace("wn = 4.0\nzeta = 1.0\neps = 0.25",
@@ -80,6 +87,6 @@ def test_leso_with_gao_bandwidths_runs_the_design_it_names(tmp_path):
     got = json.loads((tmp_path / "o" / "summary.json").read_text())
     # the same loop built in Python from the documented meaning of wc, wo
     c = LESOADRC(2, 4.0, LESOTuning.from_bandwidths(2, 3.0, 12.0))
-    ref = simulate(Scenario(pendulum(), [Channel(0, 0, controller=c, reference=Constant(0.2))],
-                            t_final=2.0))  # fmt: skip
+    ch = Channel(0, 0, controller=c, reference=ConstantReference(0.2))
+    ref = simulate(Scenario(pendulum(), [ch], t_final=2.0))
     assert got["channels"]["th"]["ISE"] == pytest.approx(ref.ISE(0), rel=1e-12)

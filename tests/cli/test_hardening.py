@@ -1,6 +1,6 @@
 """Hardening (issue 10): what used to crash, mislead or do nothing, through the CLI where the
 user meets it: exit status, one line on stderr, nothing written or everything consistent (Ctrl-C:
-test_cli_interrupts.py)."""
+test_interrupts.py)."""
 
 import json
 import os

@@ -11,8 +11,7 @@ import sympy as sp
 from dobadrc.cli import main
 from dobadrc.cli.analysis import BODE_COLUMNS
 from dobadrc.design import tuning_from_bandwidth
-
-from .design.test_sympy_derivation import sympy_roeso_C
+from tests.design.test_sympy_derivation import sympy_roeso_C
 
 
 def test_csv_columns_and_values(tmp_path):
