@@ -28,8 +28,8 @@ import time
 
 def crane_points(runs: int):
     from dobadrc.experiments.crane import CraneScenario
-    from dobadrc.plants.crane_plant import UNCERTAIN_PARAMS
-    from dobadrc.simulation import monte_carlo_points
+    from dobadrc.plants.crane.plant import UNCERTAIN_PARAMS
+    from dobadrc.studies import monte_carlo_points
 
     crane = CraneScenario()
     sc = crane.to_scenario()
@@ -71,8 +71,8 @@ def main(argv=None):
           f"rows identical: {same}")  # fmt: skip
 
     # ------------------------------------------------------------------ the store
-    from dobadrc.simulation import SweepPoint
-    from dobadrc.simulation.sweep import SweepJob
+    from dobadrc.studies import SweepPoint
+    from dobadrc.studies.sweep import SweepJob
 
     n = a.store_rows
     template = rows_local[0]

@@ -56,7 +56,7 @@ NEW = """
 import time, timeit, numpy as np
 from dobadrc.experiments.crane import CraneScenario, simulate_crane
 from dobadrc.experiments.crane.reproduce import crane_sweep
-from dobadrc.simulation import grid_points
+from dobadrc.studies import grid_points
 sc = CraneScenario(disturbance="voltage")
 simulate_crane(sc, "dob_adrc", record=False)
 crane_sweep(sc, grid_points(["dob_adrc"], [1.0]), progress=False)

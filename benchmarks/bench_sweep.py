@@ -63,7 +63,7 @@ def _points(k):
 def sweep_ratio(k):
     from dobadrc.experiments.crane import CraneScenario
     from dobadrc.experiments.crane.reproduce import crane_sweep
-    from dobadrc.simulation import grid_points
+    from dobadrc.studies import grid_points
 
     pts = grid_points(SCHEMES, np.linspace(0.5, 1.5, 201))
     crane_sweep(CraneScenario(), pts[:4], progress=False)  # compile / load
@@ -95,8 +95,8 @@ def _with_tol(sc, rtol, atol):
 def tolerances():
     from dobadrc.experiments.crane import CraneScenario
     from dobadrc.experiments.crane.reproduce import crane_sweep
-    from dobadrc.plants.crane_plant import UNCERTAIN_PARAMS
-    from dobadrc.simulation import grid_points, monte_carlo_points
+    from dobadrc.plants.crane.plant import UNCERTAIN_PARAMS
+    from dobadrc.studies import grid_points, monte_carlo_points
 
     base = CraneScenario()
     gen = base.to_scenario()

@@ -163,7 +163,8 @@ def main():
     args = ap.parse_args()
     rtols = (1e-4, 1e-6, 1e-8) if args.quick else RTOLS
 
-    from dobadrc.simulation import build, run_batch, simulate
+    from dobadrc.loop import build
+    from dobadrc.simulation import run_batch, simulate
 
     sc = crane_scenario()
     ref = simulate(sc, record=False, rtol=1e-12, atol=1e-12)

@@ -4,8 +4,8 @@ Margins, beta intervals, robust sets and the tuner
 
 Demonstrates :func:`dobadrc.analysis.loop_margins` and :func:`dobadrc.analysis.beta_interval`
 (``dobadrc robust --scheme S --order N ... --margins --beta-interval``),
-:func:`dobadrc.simulation.robust.robust_set` (``dobadrc robust --config F --spread P
---samples N --region X,Y``) and :func:`dobadrc.experiments.tune.tune` (``dobadrc tune``).
+:func:`dobadrc.studies.robust.robust_set` (``dobadrc robust --config F --spread P
+--samples N --region X,Y``) and :func:`dobadrc.studies.tune.tune` (``dobadrc tune``).
 
 A pendulum (``beta = 4``) under DOB+ADRC sampled at 20 ms (Tustin).  First the loop broken at
 the plant input on the nominal chain: gain margins (these loops are conditionally stable),
@@ -20,8 +20,8 @@ import matplotlib.pyplot as plt
 from dobadrc import DOBADRC, Channel, ConstantReference, Scenario, pendulum, tuning_from_bandwidth
 from dobadrc.analysis import beta_interval, loop_gain, loop_margins
 from dobadrc.design import discretize_controller
-from dobadrc.experiments.tune import TuneSettings, tune
-from dobadrc.simulation.robust import robust_set
+from dobadrc.studies.robust import robust_set
+from dobadrc.studies.tune import TuneSettings, tune
 
 c = DOBADRC(2, beta=4.0, tuning=tuning_from_bandwidth(2, 4.0, 1.0, 0.25))
 dc = discretize_controller(c, 0.02, "tustin")

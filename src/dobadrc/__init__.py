@@ -13,29 +13,30 @@ any of them from the paper's ``(wn, zeta, eps)`` at matched bandwidth.
 import importlib
 import sys
 
+from ._version import __version__  # noqa: F401 (the package version)
+
 if sys.platform == "win32":  # pragma: no cover - refused, not tested
     raise ImportError(
         "dobadrc does not support Windows: its result store and output-folder locks use fcntl "
         "(POSIX); run it under WSL, on Linux or on macOS"
     )
 
-__version__ = "0.3.0"
 
 #: where each public name lives; imported on first use, so that ``import dobadrc`` (and the
 #: command line's start, which must answer Ctrl-C at once) stays light
 _WHERE = {
     "chain": ".plants",
-    "Channel": ".simulation",
+    "Channel": ".loop",
     "ConstantReference": ".references",
     "crane_plant": ".plants",
     "dc_motor": ".plants",
     "design_from_bandwidths": ".design",
     "design_from_paper": ".design",
-    "DiscreteController": ".design.discrete",
+    "DiscreteController": ".design",
     "DisturbanceObserver": ".design",
     "DOBADRC": ".design",
     "FunctionReference": ".references",
-    "grid_points": ".simulation",
+    "grid_points": ".studies",
     "LESOADRC": ".design",
     "LoopGain": ".analysis",
     "loop_gain": ".analysis",
@@ -43,22 +44,22 @@ _WHERE = {
     "beta_interval": ".analysis",
     "plant_loop_gain": ".analysis.plant_loops",
     "LESOTuning": ".design",
-    "load_config": ".simulation.config",
-    "monte_carlo_points": ".simulation",
+    "load_config": ".config",
+    "monte_carlo_points": ".studies",
     "pendulum": ".plants",
     "PID": ".design",
     "Plant": ".plants",
     "RestToRest": ".references",
     "ROESOADRC": ".design",
-    "run_sweep": ".simulation",
-    "Scenario": ".simulation",
+    "run_sweep": ".studies",
+    "Scenario": ".loop",
     "simulate": ".simulation",
     "SimulationResult": ".simulation",
     "SineDisturbance": ".disturbances",
-    "SolverSettings": ".simulation",
+    "SolverSettings": ".loop",
     "SpecWaveform": ".disturbances",
     "StepDisturbance": ".disturbances",
-    "SweepPoint": ".simulation",
+    "SweepPoint": ".studies",
     "TabulatedDisturbance": ".disturbances",
     "Tuning": ".design",
     "tuning_from_bandwidth": ".design",

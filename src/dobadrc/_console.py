@@ -57,8 +57,9 @@ def _on_sigint(signum, frame) -> None:
     raise KeyboardInterrupt
 
 
-def run(early=()) -> None:
-    """The entry point; ``early``: Ctrl-C that ``python -m dobadrc`` saw before this loaded."""
+def run(command, early=()) -> None:
+    """Run ``command()`` (it loads the command line and returns its status) as the process;
+    ``early``: Ctrl-C that ``python -m dobadrc`` saw before this module loaded."""
     if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:  # nohup is obeyed
         signal.signal(signal.SIGINT, _on_sigint)
         hook = sys.unraisablehook  # a dropped interrupt is not printed: the watchdog ends it
@@ -67,9 +68,7 @@ def run(early=()) -> None:
     try:
         if early:
             _on_sigint(signal.SIGINT, None)
-        from .cli.main import main
-
-        code = main()
+        code = command()
         sys.stdout.flush()
     except KeyboardInterrupt:
         _end(130)

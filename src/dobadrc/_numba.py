@@ -16,7 +16,7 @@ import hashlib
 
 import numpy as np
 
-__all__ = ["dependency_digest", "stable_njit", "stable_uuid"]
+__all__ = ["dependency_digest", "stable_njit", "stable_uuid", "tolerate_stale_cache"]
 
 
 def _digest(value) -> str:
@@ -65,7 +65,7 @@ def dependency_digest(fn) -> str:
     """
     import numba
 
-    from . import __version__
+    from ._version import __version__
 
     parts = [f"numba {numba.__version__}", f"dobadrc {__version__}"]
     seen: set = set()
@@ -119,6 +119,33 @@ def stable_uuid(fn, options: dict, extra: str = "") -> str:
     return "dobadrc-" + hashlib.sha256("|".join(parts).encode()).hexdigest()[:32]
 
 
+def tolerate_stale_cache(compiled):
+    """Make a cache index that cannot be read a cache miss (``compiled``: a numba dispatcher
+    or cfunc with ``cache=True``; returned).
+
+    numba unpickles a function's index before it compares the source's stamp, so an index
+    written by an older dobadrc, whose types lived in a module since moved or renamed, raised
+    ``ModuleNotFoundError`` in the first run after an upgrade (seen when ``dobadrc.simulation``
+    was split).  Such an index is now treated as empty: the function compiles and the index is
+    written anew.
+    """
+    import pickle
+
+    cache_file = getattr(getattr(compiled, "_cache", None), "_cache_file", None)
+    load = getattr(cache_file, "_load_index", None)
+    if load is None:
+        return compiled
+
+    def load_index():
+        try:
+            return load()
+        except (ImportError, AttributeError, EOFError, pickle.UnpicklingError):
+            return {}
+
+    cache_file._load_index = load_index
+    return compiled
+
+
 def stable_njit(extra: str = "", **options):
     """``numba.njit(**options)`` with the uuid of :func:`stable_uuid` (``extra``: more text
     to tell apart functions whose code and closure alone do not, such as a source hash)."""
@@ -127,6 +154,6 @@ def stable_njit(extra: str = "", **options):
     def wrap(fn):
         disp = numba.njit(**options)(fn)
         disp._set_uuid(stable_uuid(fn, options, extra))
-        return disp
+        return tolerate_stale_cache(disp)
 
     return wrap

@@ -159,9 +159,9 @@ def test_plant_intervals_bracket_a_stability_change_of_the_linearised_crane(caps
     import json
 
     from dobadrc.experiments.crane import CraneScenario
-    from dobadrc.simulation import build
-    from dobadrc.simulation.stability import spectral_abscissa
-    from dobadrc.simulation.sweep import SweepPoint, point_scenario
+    from dobadrc.loop import build
+    from dobadrc.loop.stability import spectral_abscissa
+    from dobadrc.studies.sweep import SweepPoint, point_scenario
 
     assert main(["robust", "--crane", "--scheme", "dob_adrc", "--param-interval", "L1",
                  "--json"]) == 0  # fmt: skip
@@ -202,9 +202,9 @@ def test_plant_loop_margins_of_the_linearised_crane():
     # python-control's stability_margins on the loop gain found
     from dobadrc.analysis.plant_loops import plant_loop_gain
     from dobadrc.experiments.crane import CraneScenario
-    from dobadrc.simulation import build
-    from dobadrc.simulation.robust import beta_scale_interval
-    from dobadrc.simulation.stability import linearised_loop
+    from dobadrc.loop import build
+    from dobadrc.loop.stability import linearised_loop
+    from dobadrc.studies.robust import beta_scale_interval
 
     sc = CraneScenario().to_scenario("dob_adrc")
     J, _ = linearised_loop(build(sc))
@@ -232,9 +232,9 @@ def test_sampled_plant_loop_margins_match_the_one_channel_scan():
     # (measured 5e-11 relative: the sampled linearisation is smooth in the gain)
     from dobadrc.analysis.plant_loops import plant_loop_gain
     from dobadrc.experiments.crane import CraneScenario
-    from dobadrc.simulation import build
-    from dobadrc.simulation.robust import beta_scale_interval
-    from dobadrc.simulation.stability import linearised_loop
+    from dobadrc.loop import build
+    from dobadrc.loop.stability import linearised_loop
+    from dobadrc.studies.robust import beta_scale_interval
 
     sc = CraneScenario(sample_time=2e-3).to_scenario("dob_adrc")
     A, Ts = linearised_loop(build(sc))

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from dobadrc.cli import main
-from dobadrc.plants import CraneParams, input_gains, rest_pose
+from dobadrc.plants.crane import CraneParams, input_gains, rest_pose
 
 
 def test_info_json_keys_and_values(capsys):

@@ -10,7 +10,8 @@ import pytest
 
 from dobadrc.cli import main
 from dobadrc.experiments.crane import CraneScenario
-from dobadrc.simulation import SolverSettings, simulate
+from dobadrc.loop import SolverSettings
+from dobadrc.simulation import simulate
 
 
 def _one_line_error(capsys):
@@ -218,8 +219,8 @@ def test_sizes_that_cannot_fit_are_refused_up_front(tmp_path, capsys, argv, msg)
 
 
 def test_tiny_output_dt_refused_and_allow_large_lifts_the_limit(tmp_path, capsys):
-    from dobadrc.simulation import allow_large, build
-    from dobadrc.simulation.budget import LIMITS
+    from dobadrc.loop import allow_large, build
+    from dobadrc.loop.budget import LIMITS
 
     cfg = tmp_path / "c.toml"
     cfg.write_text("[solver]\noutput_dt = 1e-9\n")

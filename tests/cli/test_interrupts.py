@@ -184,8 +184,8 @@ class Parser:
         return argparse.Namespace(func=command)
 
 cli_main.build_parser = Parser
-from dobadrc._console import run
-run()
+from dobadrc.__main__ import console
+console()
 """
 
 
@@ -239,8 +239,8 @@ class Parser:
 
 cli_main.build_parser = Parser
 if sys.argv[2] == "console":
-    from dobadrc._console import run
-    run()
+    from dobadrc.__main__ import console
+    console()
 signal.signal(signal.SIGINT, signal.default_int_handler)
 sys.exit(cli_main.main([]))
 """
@@ -307,8 +307,8 @@ class Parser:
 
 cli_main.build_parser = Parser
 if sys.argv[1] == "console":
-    from dobadrc._console import run
-    run()
+    from dobadrc.__main__ import console
+    console()
 else:  # the control: Python's own handler
     signal.signal(signal.SIGINT, signal.default_int_handler)
     sys.exit(cli_main.main([]))
@@ -336,7 +336,6 @@ def test_ctrl_c_turned_into_an_error_or_dropped_by_a_library_still_counts(mode, 
     assert ("ran to its end" in out.stdout) == (how == "dropped")
 
 
-
 #: the command's import is interrupted inside a C extension's import, which turns the interrupt
 #: into an ImportError (seen: numpy's "PyCapsule_Import could not import module datetime",
 #: 1 of 8 interrupts at 50 ms under load, ended in a traceback and status 1)
@@ -355,8 +354,8 @@ class Finder(importlib.abc.MetaPathFinder):
 
 sys.meta_path.insert(0, Finder())
 if sys.argv[1] == "console":
-    from dobadrc._console import run
-    run()
+    from dobadrc.__main__ import console
+    console()
 else:  # the control: Python's own handler
     signal.signal(signal.SIGINT, signal.default_int_handler)
     importlib.import_module("dobadrc.cli.main")
@@ -374,6 +373,7 @@ def test_ctrl_c_turned_into_an_import_error_is_an_interrupt(mode):
         assert (out.returncode, out.stderr) == (130, "dobadrc: interrupted\n")
     else:  # the control: a traceback ending in the ImportError, status 1
         assert out.returncode == 1 and "ImportError: PyCapsule_Import" in out.stderr
+
 
 #: a command that prints, then is interrupted inside a step that leaves an object half built
 #: whose finaliser aborts the interpreter (as llvmlite's did: a CI run ended with "free():
@@ -406,8 +406,8 @@ def command(argv=None):
 
 cli_main.main = command
 if sys.argv[1] == "console":
-    from dobadrc._console import run
-    run()
+    from dobadrc.__main__ import console
+    console()
 else:  # the control: the handler returns, and the interpreter exits as usual
     try:
         code = command()

@@ -12,8 +12,8 @@ import pytest
 
 from dobadrc import Channel
 from dobadrc.cli import main
+from dobadrc.config.parser import load_config
 from dobadrc.simulation import simulate
-from dobadrc.simulation.config import load_config
 
 from ..configs import CHAIN, PENDULUM
 from ..configs import LTI_TOML as LTI

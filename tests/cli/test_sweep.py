@@ -112,7 +112,7 @@ def test_an_interrupted_sweep_ends_its_progress_line(tmp_path, capsys):
     # command's "dobadrc: interrupted" starts its own line (it was appended to the bar)
     from dobadrc.experiments.crane import CraneScenario
     from dobadrc.experiments.crane.reproduce import crane_sweep
-    from dobadrc.simulation import grid_points
+    from dobadrc.studies import grid_points
 
     class Interrupted:
         def map(self, job, chunks):

@@ -173,7 +173,7 @@ def test_documented_float_error_estimates(ts, scheme, channel, printed, digits):
     # C export page's figures to their printed digits and the y2 direct term D_e behind them
     from dobadrc.codegen import float_error_bound
     from dobadrc.experiments.crane import CraneScenario
-    from dobadrc.simulation import build
+    from dobadrc.loop import build
     from dobadrc.simulation.reference_engine import discrete_controllers
 
     dc = discrete_controllers(build(CraneScenario(sample_time=ts).to_scenario(scheme)))[channel]

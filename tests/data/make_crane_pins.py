@@ -22,7 +22,7 @@ import numpy as np  # noqa: E402
 from dobadrc.experiments.crane import CraneScenario, simulate_crane  # noqa: E402
 from dobadrc.experiments.crane.reproduce import crane_sweep  # noqa: E402
 from dobadrc.experiments.crane.sampled_study import sampled_study  # noqa: E402
-from dobadrc.simulation import SweepPoint, grid_points  # noqa: E402
+from dobadrc.studies import SweepPoint, grid_points  # noqa: E402
 from tests.experiments.crane.test_pins import OLD, SCHEMES, _scenario  # noqa: E402
 from tests.pins import numerics_platform  # noqa: E402
 

@@ -6,8 +6,10 @@ import sys
 import numpy as np
 from dobadrc.experiments.sampled_study import instability_onset
 
-from dobadrc.simulation import Scenario, grid_points, run_sweep, simulate
-from dobadrc.simulation.sweep import monte_carlo_points
+from dobadrc.loop import Scenario
+from dobadrc.studies import grid_points, run_sweep
+from dobadrc.simulation import simulate
+from dobadrc.studies.sweep import monte_carlo_points
 
 SCHEMES = ("roeso_adrc", "dob_adrc")
 

@@ -11,8 +11,8 @@ import pytest
 
 from dobadrc._toml import dumps
 from dobadrc.cli import main
-from dobadrc.experiments.tune import pareto_front
-from dobadrc.simulation.config import load_config
+from dobadrc.config.parser import load_config
+from dobadrc.studies.tune import pareto_front
 
 from ..configs import PENDULUM
 

@@ -5,7 +5,7 @@ import pytest
 import sympy as sp
 from scipy.integrate import solve_ivp
 
-from dobadrc.plants import (
+from dobadrc.plants.crane import (
     CraneParams,
     end_effector,
     flat_output_rows,
@@ -18,7 +18,7 @@ from dobadrc.plants import (
     rest_pose,
     state_derivative,
 )
-from dobadrc.plants.crane_io import crane_iosystem
+from dobadrc.plants.crane.iosystem import crane_iosystem
 
 from .table_i import T  # expected values typed from the paper, not CraneParams
 

@@ -12,8 +12,8 @@ import sys
 import pytest
 
 from dobadrc.cli import main
+from dobadrc.config.parser import load_config
 from dobadrc.simulation import simulate
-from dobadrc.simulation.config import load_config
 
 PLANT = """
 import numba

@@ -1,5 +1,5 @@
 """Table I of the paper, typed out from the paper (``shared/seed``, "TABLE I: Simulation
-parameters"), compared field by field with :class:`dobadrc.plants.CraneParams` (issue 19).
+parameters"), compared field by field with :class:`dobadrc.plants.crane.CraneParams` (issue 19).
 
 Units converted to SI by hand here: Lmi = 0.658 mH -> 6.58e-4 H; every other entry is SI
 as printed.  Both motors (i = 1, 2) share the printed motor values."""
@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 
-from dobadrc.plants import CraneParams
+from dobadrc.plants.crane import CraneParams
 from dobadrc.simulation.metrics import tracking_metrics
 
 from .table_i import MOTOR, TABLE_I

@@ -14,9 +14,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from dobadrc.experiments.crane import CraneScenario
-from dobadrc.simulation import build
-from dobadrc.simulation.arrays import compressed_rows, stack
-from dobadrc.simulation.loop_rhs import loop_rhs_arrays, make_work
+from dobadrc.loop import build
+from dobadrc.loop.arrays import compressed_rows, stack
+from dobadrc.loop.rhs import loop_rhs_arrays, make_work
 
 
 @settings(max_examples=60, deadline=None)

@@ -391,7 +391,8 @@ def test_result_signals_to_pandas_and_metrics():
 def test_a_batch_refuses_members_that_do_not_share_references():
     # one kernel call reads the first member's references for every member: members with
     # other references would silently run the first one's (found by a lane-engine test)
-    from dobadrc.simulation import build, run_batch
+    from dobadrc.loop import build
+    from dobadrc.simulation import run_batch
 
     pl = pendulum()
     setups = [

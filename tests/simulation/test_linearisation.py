@@ -17,9 +17,9 @@ import numpy as np
 import pytest
 
 from dobadrc.experiments.crane import CraneScenario
-from dobadrc.simulation import build
-from dobadrc.simulation.loop_rhs import loop_rhs_arrays, make_work
-from dobadrc.simulation.stability import (
+from dobadrc.loop import build
+from dobadrc.loop.rhs import loop_rhs_arrays, make_work
+from dobadrc.loop.stability import (
     _quiet,
     _t_settled,
     linearised_loop,
@@ -64,8 +64,8 @@ def test_assembled_jacobian_equals_the_whole_loop_difference(scheme):
 _CHILD = """
 import json
 from dobadrc.experiments.crane import CraneScenario
-from dobadrc.simulation import build
-from dobadrc.simulation.stability import spectral_abscissa
+from dobadrc.loop import build
+from dobadrc.loop.stability import spectral_abscissa
 out = {}
 for scheme in ("roeso_adrc", "dob_adrc"):
     for ts in (None, 2e-3):

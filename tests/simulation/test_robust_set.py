@@ -11,9 +11,9 @@ import pytest
 
 from dobadrc.cli import main
 from dobadrc.experiments.crane import CraneScenario
-from dobadrc.plants.crane_plant import UNCERTAIN_PARAMS
-from dobadrc.simulation import SweepPoint, run_sweep
-from dobadrc.simulation.robust import param_scale_interval, robust_set
+from dobadrc.plants.crane.plant import UNCERTAIN_PARAMS
+from dobadrc.studies import SweepPoint, run_sweep
+from dobadrc.studies.robust import param_scale_interval, robust_set
 
 NAMES = list(UNCERTAIN_PARAMS)
 

@@ -12,8 +12,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from dobadrc.config.parser import scenario_from_config
 from dobadrc.simulation import simulate
-from dobadrc.simulation.config import scenario_from_config
 
 OPTIONS = {
     "delay": {"delay": True},

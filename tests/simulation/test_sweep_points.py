@@ -4,7 +4,7 @@ mean)."""
 
 import numpy as np
 
-from dobadrc.simulation import monte_carlo_points
+from dobadrc.studies import monte_carlo_points
 
 
 def test_a_monte_carlo_spread_is_the_half_width():

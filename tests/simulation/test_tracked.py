@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from dobadrc.cli import main
+from dobadrc.config.parser import load_config
 from dobadrc.simulation import simulate
-from dobadrc.simulation.config import load_config
 
 from ..configs import QUAD_PY as QUAD
 from ..configs import QUAD_TOML as CONFIG

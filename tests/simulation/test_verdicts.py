@@ -16,10 +16,10 @@ import numpy as np
 import pytest
 
 from dobadrc.cli import main
+from dobadrc.config.parser import scenario_from_config
 from dobadrc.design import design_from_paper, discretize_controller
 from dobadrc.experiments.crane import CraneScenario, simulate_crane
 from dobadrc.simulation import simulate
-from dobadrc.simulation.config import scenario_from_config
 
 B = 20.0
 SCALES = [0.05, 0.2, 1.0, 2.0, 4.0, 8.0, 16.0, 30.0]

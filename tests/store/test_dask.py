@@ -13,9 +13,9 @@ import pytest
 distributed = pytest.importorskip("distributed")
 
 from dobadrc.cli import main  # noqa: E402
-from dobadrc.simulation import grid_points, run_sweep  # noqa: E402
-from dobadrc.simulation.config import load_config  # noqa: E402
+from dobadrc.config.parser import load_config  # noqa: E402
 from dobadrc.store import DaskExecutor, open_store  # noqa: E402
+from dobadrc.studies import grid_points, run_sweep  # noqa: E402
 
 from .test_store import _argv, _rows  # noqa: E402
 

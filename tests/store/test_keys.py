@@ -12,11 +12,11 @@ import sys
 
 import pytest
 
+from dobadrc.config.parser import load_config
 from dobadrc.experiments.crane import CraneScenario
-from dobadrc.simulation import SweepPoint
-from dobadrc.simulation.config import load_config
-from dobadrc.simulation.sweep import SweepJob
 from dobadrc.store.keys import base_digest, canonical, digest, point_key
+from dobadrc.studies import SweepPoint
+from dobadrc.studies.sweep import SweepJob
 
 
 def _job(scenario=None, **kw):
@@ -38,7 +38,7 @@ def test_same_spec_same_key_in_another_process():
     base = base_digest(_job())
     code = (
         "from dobadrc.experiments.crane import CraneScenario\n"
-        "from dobadrc.simulation.sweep import SweepJob\n"
+        "from dobadrc.studies.sweep import SweepJob\n"
         "from dobadrc.store.keys import base_digest\n"
         "sc = CraneScenario().to_scenario()\n"
         "print(base_digest(SweepJob(sc, 'fast', 1e-8, 1e-8, ())))"
@@ -64,9 +64,9 @@ def test_every_element_of_a_run_changes_its_key(monkeypatch):
         point_key(base_digest(_job(engine="reference")), p),
         point_key(base_digest(_job(columns_extra=("x",))), p),
     ]
-    import dobadrc
+    import dobadrc._version
 
-    monkeypatch.setattr(dobadrc, "__version__", "0.0.0-other")
+    monkeypatch.setattr(dobadrc._version, "__version__", "0.0.0-other")
     changed.append(point_key(base_digest(_job()), p))
     assert len(set(changed)) == len(changed) and key not in changed
 

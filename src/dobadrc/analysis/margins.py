@@ -105,7 +105,7 @@ def chain_and_controller(controller, discrete=None, delay: bool = False):
         A, b = np.eye(n, k=1), np.zeros(n)
         b[-1] = beta
         return (A, b, c_e, 0.0), H, None
-    from ..design.discrete import chain_zoh
+    from ..design.discrete.controller import chain_zoh
 
     Phi, gam = chain_zoh(n, discrete.Ts)
     return (Phi, beta * gam, c_e, 0.0), _closed_u_applied(discrete, delay), discrete.Ts

@@ -18,8 +18,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..simulation import build
-from ..simulation.stability import linearised_loop
+from ..loop import build
+from ..loop.stability import linearised_loop
 from .margins import LoopGain, loop_margins
 
 __all__ = ["plant_loop_gain", "plant_loop_margins"]

@@ -18,8 +18,8 @@ import math
 import numpy as np
 
 from .._bisect import boundary
-from ..design.direct import discretize_controller
-from ..design.discrete import DiscreteSystem, chain_zoh
+from ..design.discrete.controller import DiscreteSystem, chain_zoh
+from ..design.discrete.direct import discretize_controller
 
 __all__ = [
     "stability_excess",

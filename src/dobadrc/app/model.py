@@ -24,8 +24,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._toml import dumps
+from ..config.parser import scenario_from_config
 from ..simulation import simulate
-from ..simulation.config import scenario_from_config
 
 __all__ = ["AppModel", "ChannelAnalysis", "Evaluation"]
 

@@ -1,7 +1,6 @@
 """The ``dobadrc`` command line (``main``); one module per command."""
 
 from .common import UsageError
-from .crane import crane_info
 from .main import build_parser, main
 
-__all__ = ["UsageError", "build_parser", "crane_info", "main"]
+__all__ = ["UsageError", "build_parser", "main"]

@@ -28,9 +28,9 @@ def _app(args):
         raise UsageError("dobadrc app needs Panel: pip install 'dobadrc[app]'") from None
     from .._toml import read_toml
     from ..app.server import serve
+    from ..config.parser import is_generic_config
     from ..experiments.crane import load_scenario
     from ..experiments.crane.as_config import crane_config
-    from ..simulation.config import is_generic_config
 
     base_dir, fixed = ".", True
     if args.config is None:

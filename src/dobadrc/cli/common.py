@@ -180,7 +180,7 @@ def say_if_compiling(engine: str) -> None:
 def scenario_from_file(path: str):
     """``(Scenario, kind)`` of a config file: ``"generic"`` (a ``[plant]`` table) or
     ``"crane"`` (a crane scenario file)."""
-    from ..simulation.config import is_generic_config, load_config
+    from ..config.parser import is_generic_config, load_config
 
     if is_generic_config(path):
         return load_config(path), "generic"
@@ -191,7 +191,7 @@ def scenario_from_file(path: str):
 
 def param_names(text: str | None, scenario, kind: str):
     """The plant parameters named in ``text`` (``a,b``; each checked against the plant), or
-    the default: the crane's :data:`~dobadrc.plants.crane_plant.UNCERTAIN_PARAMS`, or ``None``
+    the default: the crane's :data:`~dobadrc.plants.crane.plant.UNCERTAIN_PARAMS`, or ``None``
     (every parameter) for another plant."""
     if text:
         names = tuple(n.strip() for n in text.split(",") if n.strip())
@@ -199,7 +199,7 @@ def param_names(text: str | None, scenario, kind: str):
             scenario.plant.param_index(n)  # a ValueError names the known parameters
         return names
     if kind == "crane":
-        from ..plants.crane_plant import UNCERTAIN_PARAMS
+        from ..plants.crane.plant import UNCERTAIN_PARAMS
 
         return UNCERTAIN_PARAMS
     return None

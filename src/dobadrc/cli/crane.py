@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
+from ..plants.crane import crane_info
 from .common import Parser, save_figure
 
-__all__ = ["add_crane", "crane_info"]
+__all__ = ["add_crane"]
 
 
 def add_crane(sub):
@@ -26,48 +27,6 @@ def add_crane(sub):
     plot.add_argument("--out", required=True, help="PNG file to write")
     plot.add_argument("--target", nargs=2, type=float, metavar=("X", "Y"), default=(2.5, 2.5))
     plot.set_defaults(func=_run_crane_plot)
-
-
-def crane_info(target=(2.5, 2.5)) -> dict:
-    """Facts of the default crane as a JSON-ready dict (``dobadrc crane info --json``)."""
-    from ..plants import (
-        CraneParams,
-        end_effector,
-        flat_output_rows,
-        holding_inputs,
-        input_gains,
-        linearize,
-        rest_pose,
-    )
-
-    params = CraneParams()
-    lin = linearize(params)
-    r1, r3 = flat_output_rows(params)
-    q_f = rest_pose(params, float(target[0]), float(target[1]))
-    hold = holding_inputs(params, q_f)
-    X, Y = end_effector(params.to_array(), q_f)
-    return {
-        "M0": lin["M"].tolist(),
-        "K": lin["K"].tolist(),
-        "y1_row": r1.tolist(),
-        "y2_row": r3.tolist(),
-        **input_gains(params),
-        "q_final": q_f.tolist(),
-        "end_effector_final": [float(X), float(Y)],
-        "target": [float(target[0]), float(target[1])],
-        "y_final": [float(r1 @ q_f), float(r3 @ q_f)],
-        "holding_inputs": {k: float(hold[k]) for k in ("F", "tau", "E1", "E2")},
-        "link2_balance_residual": hold["link2_balance_residual"],
-        "params": params.as_dict(),
-        "units": {
-            "q": "m, rad, rad",
-            "F": "N",
-            "tau": "N m",
-            "E": "V",
-            "beta11_star": "(kg m/s^2)/V",
-            "beta22_star": "y2 units/s^4 per V",
-        },
-    }
 
 
 def _fmt_vec(v) -> str:
@@ -111,8 +70,8 @@ def _run_crane_info(args):
 
 
 def _run_crane_plot(args):
-    from ..plants import CraneParams, rest_pose
-    from ..plants.crane_drawing import plot_poses
+    from ..plants.crane import CraneParams, rest_pose
+    from ..plants.crane.drawing import plot_poses
 
     params = CraneParams()
     q_f = rest_pose(params, args.target[0], args.target[1])

@@ -87,8 +87,8 @@ def _from_flags(args):
 
 
 def _from_config(args):
-    from ..experiments.crane.scenario import load_scenario
-    from ..simulation.config import is_generic_config, load_config
+    from ..config.parser import is_generic_config, load_config
+    from ..experiments.crane import load_scenario
 
     if not args.channel:
         raise UsageError("--config needs --channel NAME")

@@ -46,7 +46,7 @@ _COMMANDS = [
 
 def build_parser() -> Parser:
     """The full argument parser (one sub-parser per command)."""
-    from .. import __version__
+    from .._version import __version__
 
     parser = Parser(prog="dobadrc", description="DOB+ADRC design, analysis and simulation")
     parser.add_argument("--version", action="version", version=f"dobadrc {__version__}")
@@ -76,7 +76,7 @@ def main(argv=None) -> int:
         read = [getattr(args, k, None) for k in ("config", "path", "store")]
         with _files.inputs(read):  # no writer of this command replaces what it reads
             if getattr(args, "allow_large", False):
-                from ..simulation import allow_large
+                from ..loop import allow_large
 
                 with allow_large():
                     return int(args.func(args) or 0)

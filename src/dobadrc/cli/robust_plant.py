@@ -56,7 +56,9 @@ def add_plant_flags(p) -> None:
 
 def run_plant(args):
     """``robust --config F`` / ``--crane``: intervals and the robust set of a plant."""
-    from ..simulation.robust import beta_scale_interval, param_scale_interval
+    from ..loop import build
+    from ..loop.stability import operating_point_summary
+    from ..studies.robust import beta_scale_interval, param_scale_interval
 
     if args.config and args.crane:
         raise UsageError("give --config F or --crane, not both")
@@ -85,7 +87,7 @@ def run_plant(args):
            "method": "linearised at the operating point"}  # fmt: skip
     if args.spread is not None:
         out.update(_robust_set(args, sc, kind))
-    out["operating_point"] = _operating_point(sc)
+    out["operating_point"] = operating_point_summary(build(sc))
     try:
         out.update(beta_scale_interval(sc))
         out["param_intervals"] = {n: param_scale_interval(sc, n) for n in args.param_interval}
@@ -130,27 +132,14 @@ def run_plant(args):
     return 0
 
 
-def _operating_point(sc) -> dict | None:
-    """The rest state the loop is linearised at, and how it was found."""
-    from ..simulation import build
-    from ..simulation.stability import operating_point
-
-    op = operating_point(build(sc))
-    if op is None:
-        return None
-    how = ("the plant's equilibrium" if sc.plant.equilibrium is not None
-           else "solved for the holding inputs")  # fmt: skip
-    return {"x": op[0][: sc.plant.nx].tolist(), "holding_inputs": op[1].tolist(), "how": how}
-
-
 def _robust_set(args, sc, kind) -> dict:
-    from ..simulation.robust import robust_set
+    from ..studies.robust import robust_set
 
     if not 0 < args.spread < 1:
         raise UsageError(f"--spread must be in (0, 1) (got {args.spread})")
     if args.samples < 1:
         raise UsageError("--samples must be >= 1")
-    from ..simulation.budget import check_samples
+    from ..loop.budget import check_samples
 
     check_samples(args.samples, "--samples (the robust set)")
     names = param_names(args.params, sc, kind)

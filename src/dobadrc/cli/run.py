@@ -18,7 +18,7 @@ __all__ = ["add_run"]
 def add_run(sub):
     """Register the ``run`` command on the sub-parsers ``sub``."""
     p = sub.add_parser("run", help="simulate a configured plant and loop (TOML)")
-    p.add_argument("config", help="configuration file (see dobadrc.simulation.config); a "
+    p.add_argument("config", help="configuration file (see dobadrc.config.parser); a "
                    "config that names a Python file or module runs that code, as running the "
                    "file would: read configs from others as you would their scripts")  # fmt: skip
     p.add_argument("--out", required=True, help="output folder")
@@ -29,9 +29,9 @@ def add_run(sub):
 
 
 def _run(args):
+    from ..config.parser import load_config
     from ..design import SCHEMES
     from ..plants import PlantCompileWarning
-    from ..simulation.config import load_config
 
     if args.scheme is not None and args.scheme not in SCHEMES:
         raise UsageError(f"--scheme: unknown scheme {args.scheme!r} (known: {', '.join(SCHEMES)})")

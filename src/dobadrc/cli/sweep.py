@@ -108,10 +108,10 @@ def _generic_scenario(args, scenario):
 
 
 def _run_sweep(args):
+    from ..config.parser import is_generic_config, load_config
     from ..design import SCHEMES
-    from ..simulation import grid_points, monte_carlo_points, run_sweep
-    from ..simulation.config import is_generic_config, load_config
-    from ..simulation.sweep import parse_range
+    from ..studies import grid_points, monte_carlo_points, run_sweep
+    from ..studies.sweep import parse_range
 
     schemes = [s.strip() for s in args.scheme.split(",") if s.strip()]
     if not schemes:
@@ -164,7 +164,7 @@ def _run_sweep(args):
         physical = list(scenario.plant.param_names)
     else:
         from ..experiments.crane.reproduce import crane_sweep
-        from ..plants.crane_plant import UNCERTAIN_PARAMS
+        from ..plants.crane.plant import UNCERTAIN_PARAMS
 
         crane_sc = scenario_from_args(args)
         scenario = crane_sc.to_scenario()

@@ -51,25 +51,8 @@ def add_tune(sub):
     p.set_defaults(func=_run_tune)
 
 
-def _tuned_config(path, kind, sc, tunings) -> str:
-    from .._toml import dumps, read_toml
-
-    data = read_toml(path)
-    base = os.path.dirname(os.path.abspath(path))
-    if kind == "generic":
-        plant = data.get("plant", {})
-        if "file" in plant:
-            plant["file"] = os.path.normpath(os.path.join(base, plant["file"]))
-        for ch, t in zip(data["channel"], tunings, strict=True):
-            ch.update(wn=t[0], zeta=t[1], eps=t[2])
-    else:
-        for name, t in zip(sc.channel_names, tunings, strict=True):
-            data.setdefault(name, {}).update(wn=t[0], zeta=t[1], eps=t[2])
-    return dumps(data)
-
-
 def _run_tune(args):
-    from ..experiments.tune import TuneSettings, tune
+    from ..studies.tune import TuneSettings, tune, tuned_config
 
     if not 0 < args.spread < 1:
         raise UsageError(f"--spread must be in (0, 1) (got {args.spread})")
@@ -78,7 +61,7 @@ def _run_tune(args):
     for flag in ("samples", "final_samples", "maxiter", "popsize"):
         if getattr(args, flag) < 1:
             raise UsageError(f"--{flag.replace('_', '-')} must be >= 1")
-    from ..simulation.budget import check_samples
+    from ..loop.budget import check_samples
 
     check_samples(args.samples, "--samples (plants per design evaluated)")
     check_samples(args.final_samples, "--final-samples")
@@ -98,7 +81,7 @@ def _run_tune(args):
         if sys.stderr.isatty():
             sys.stderr.write("\n")
         tuned = os.path.join(args.out, "tuned.toml")
-        write_text(tuned, _tuned_config(args.config, kind, sc, res.tunings))
+        write_text(tuned, tuned_config(args.config, kind, sc, res.tunings))
         verify = (f"dobadrc sweep --config {tuned} --scheme {sc.channels[0].scheme} "
                   f"--beta-scales 1 --monte-carlo 1000 --seed 1 --spread {args.spread}"
                   + (f" --mc-params {','.join(names)}" if names else "")

@@ -1,7 +1,7 @@
 """C99 source of a discrete controller: the header and the implementation, as text.
 
-The generated code is the arithmetic of :func:`dobadrc.design.sample_step.sample_step` and
-:func:`~dobadrc.design.sample_step.sample_bounds`, written out for one realisation with its
+The generated code is the arithmetic of :func:`dobadrc.design.discrete.sample_step.sample_step` and
+:func:`~dobadrc.design.discrete.sample_step.sample_bounds`, written out for one realisation with its
 matrices as constants, so that it computes exactly what
 :meth:`dobadrc.design.DiscreteController.step` computes (same operations in the same order;
 the numbers printed with ``repr``, which round-trips every double)::

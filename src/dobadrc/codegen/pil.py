@@ -16,7 +16,8 @@ from __future__ import annotations
 
 import os
 
-from ..simulation import build, simulate
+from ..loop import build
+from ..simulation import simulate
 from ..simulation.reference_engine import discrete_controllers
 from .export import export_c, load_c_controller
 

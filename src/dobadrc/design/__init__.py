@@ -7,8 +7,14 @@ inputs ``(e, u_applied)``.
 
 import numpy as np
 
-from .direct import direct_design, discretize_controller
-from .discrete import DISCRETIZATIONS, DiscreteController, DiscreteSystem, chain_zoh, discretize
+from .discrete.controller import (
+    DISCRETIZATIONS,
+    DiscreteController,
+    DiscreteSystem,
+    chain_zoh,
+    discretize,
+)
+from .discrete.direct import direct_design, discretize_controller
 from .dob import DOBADRC, DisturbanceObserver, compose_dob_adrc
 from .leso import LESOADRC, LESOTuning
 from .linear import LinearSystem, Polynomial

@@ -68,7 +68,7 @@ class PID:
         Back-calculation gain ``k_aw`` [1/s] >= 0 (0: none); ``"auto"``: Astrom's tracking
         time ``T_t = sqrt(T_i T_d)`` (``T_i`` for a PI), ``k_aw = 1 / T_t``.  The
         pole-placement constructors (:meth:`from_poles`, :meth:`from_tuning`,
-        :meth:`from_paper`, so every PID a :class:`~dobadrc.simulation.Channel` builds)
+        :meth:`from_paper`, so every PID a :class:`~dobadrc.loop.Channel` builds)
         default to ``"auto"``; direct gains default to 0 (none).
 
     Examples

@@ -60,7 +60,10 @@ _register_pointer_overload()
 def _cfunc(fn):
     import numba
 
-    return numba.cfunc(kernel_signature(), cache=True, error_model="numpy")(fn)
+    from .._numba import tolerate_stale_cache
+
+    compiled = numba.cfunc(kernel_signature(), cache=True, error_model="numpy")(fn)
+    return tolerate_stale_cache(compiled)
 
 
 def _adapter(fn, nx, nu, npar, nout, key):

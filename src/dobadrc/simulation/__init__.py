@@ -1,30 +1,9 @@
-"""Simulation: the generic closed loop (plant + channels), its compiled and reference
-engines, results, stability and sweeps."""
+"""The engine: integrators (compiled Dormand-Prince 5(4) and its sampled-data driver, scipy's
+DOP853 as the reference), the two engines over the loop model of :mod:`dobadrc.loop`,
+results with their metrics, verdicts and plots."""
 
-from .arrays import RunSetup, build
-from .budget import allow_large
 from .engines import ENGINES, run_batch, simulate
-from .loop import Channel, Scenario, SolverSettings
 from .metrics import tracking_metrics
 from .result import SimulationResult
-from .sweep import SweepPoint, beta_grid, grid_points, monte_carlo_points, parse_range, run_sweep
 
-__all__ = [
-    "ENGINES",
-    "Channel",
-    "RunSetup",
-    "allow_large",
-    "Scenario",
-    "SimulationResult",
-    "SolverSettings",
-    "SweepPoint",
-    "beta_grid",
-    "grid_points",
-    "monte_carlo_points",
-    "parse_range",
-    "run_sweep",
-    "build",
-    "run_batch",
-    "simulate",
-    "tracking_metrics",
-]
+__all__ = ["ENGINES", "SimulationResult", "run_batch", "simulate", "tracking_metrics"]

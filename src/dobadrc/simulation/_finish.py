@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..loop.stability import spectral_abscissa
 from . import integrator as I
 from .result import SimulationResult
-from .stability import spectral_abscissa
 from .tracking import tail_times
 
 __all__ = ["STATUS_TEXT", "finish", "n_samples", "recorded_times"]

@@ -9,12 +9,11 @@ import warnings
 
 import numpy as np
 
+from ..loop.arrays import build, stack
+from ..loop.scenario import check_tolerances
 from ..plants.base import PlantError
 from . import integrator as I
 from ._finish import STATUS_TEXT, finish, n_samples, recorded_times
-from .arrays import build, stack
-from .loop import check_tolerances
-from .loop_rhs import plant_matrices, plant_matrices_py
 from .reference_engine import run_reference
 from .result import SimulationResult
 
@@ -105,19 +104,6 @@ def run_batch(setups, record=False, rtol=None, atol=None):
             )
         )
     return out
-
-
-def plant_matrices_callable(setup):
-    """``(t, s, held, shared, run, w) -> (A, B, C)`` of the setup's plant (compiled or Python;
-    :func:`~dobadrc.simulation.loop_rhs.plant_matrices`)."""
-    ks = setup.scenario.plant.kernels()
-    if ks is not None:
-        f, h = ks
-        return lambda t, s, held, sh, run, w: plant_matrices(t, s, held, f, h, sh, run, w)
-    pl = setup.scenario.plant
-    return lambda t, s, held, sh, run, w: plant_matrices_py(
-        t, s, held, pl.f_into, pl.h_into, sh, run, w
-    )
 
 
 def simulate(

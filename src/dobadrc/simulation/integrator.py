@@ -1,7 +1,7 @@
 """Adaptive Dormand-Prince 5(4) with Shampine's dense output, over the generic closed loop.
 
 :func:`integrate` runs one continuous or sampled-data loop (controllers stepped at
-``t_k = k Ts`` by :func:`~dobadrc.design.sample_step.sample_step`, inputs held, plant and
+``t_k = k Ts`` by :func:`~dobadrc.design.discrete.sample_step.sample_step`, inputs held, plant and
 disturbances integrated between samples) through :func:`segment`/:func:`advance` and
 :func:`diverged`, the one divergence test; :func:`integrate_batch` runs a batch in
 parallel.  Compiled by numba with ``cache=True``; the plant is the typed function pair
@@ -22,10 +22,10 @@ import numba
 import numpy as np
 
 from .._numba import stable_njit
-from ..design.sample_step import sample_bounds, sample_step
+from ..design.discrete.sample_step import sample_bounds, sample_step
+from ..loop.arrays import Run
+from ..loop.rhs import loop_rhs, make_view, make_work, reference_at
 from ..plants.base import as_pointer
-from .arrays import Run
-from .loop_rhs import loop_rhs, make_view, make_work, reference_at
 
 __all__ = [
     "STATUS_DIVERGED",

@@ -9,13 +9,12 @@ import math
 
 import numpy as np
 
+from ..loop.rhs import loop_rhs_arrays, loop_rhs_py, make_view_py, make_work, sc_reference
+from ..loop.scenario import check_tolerances
 from . import integrator as I
 from ._finish import finish, n_samples, recorded_times
-from .loop import check_tolerances
-from .loop_rhs import loop_rhs_arrays, loop_rhs_py, make_view_py, make_work
 
-__all__ = ["compiled_entry", "discrete_controllers", "left_limit", "run_reference",
-           "sc_reference"]  # fmt: skip
+__all__ = ["compiled_entry", "discrete_controllers", "left_limit", "run_reference"]
 
 
 def compiled_entry(dispatcher, *args):
@@ -117,7 +116,7 @@ def discrete_controllers(setup) -> list:
     """The per-channel :class:`~dobadrc.design.DiscreteController` a sampled run steps
     (delay and observer input of the channel; its limits act on the total input, so the
     engine passes them per sample)."""
-    from ..design.discrete import DiscreteController
+    from ..design.discrete.controller import DiscreteController
 
     return [
         DiscreteController(d, delay=ch.delay, observer_input=ch.observer_input)
@@ -140,7 +139,7 @@ def run_reference(setup, record, rtol, atol, controllers=None):
     nk = n_samples(setup) if setup.sampled else 0
     holds = np.zeros((nk, setup.nch, 2)) if setup.sampled else None
     if setup.sampled:
-        from ..design.sample_step import sample_bounds
+        from ..design.discrete.sample_step import sample_bounds
 
         ctrl = discrete_controllers(setup) if controllers is None else list(controllers)
         Ts = sc.sample_time
@@ -188,16 +187,3 @@ def run_reference(setup, record, rtol, atol, controllers=None):
                                holds, record)  # fmt: skip
     return finish(setup, "reference", I.STATUS_OK, sc.t_final, s, t_out, states, counter[0],
                    holds, record)  # fmt: skip
-
-
-def sc_reference(setup, t, c, v=None):
-    """``(r, r^(n))`` of channel ``c`` at ``t`` (the engine's own evaluation); ``v`` is a
-    view from ``make_view_py`` (made here when not given)."""
-    from ..references import reference_value
-
-    if v is None:
-        v = make_view_py(setup.shared, setup.run, make_work(setup.shared, setup.run.ns))
-    return reference_value(
-        float(t), c, v.ref_kind[c], v.ref_par, v.ref_c0, v.ref_n0[c], v.ref_cn, v.ref_nn[c],
-        v.ncol, v.ch_order[c], v.tables, v.ref_tab[2 * c], v.ref_tab[2 * c + 1],
-    )  # fmt: skip

@@ -27,13 +27,13 @@ class SimulationResult:
     t_end : float
         Time reached [s].
     final_state : numpy.ndarray
-        Closed-loop state at ``t_end`` (layout: :mod:`dobadrc.simulation.arrays`).
+        Closed-loop state at ``t_end`` (layout: :mod:`dobadrc.loop.arrays`).
     t, states : numpy.ndarray or None
         Recorded samples (``record=True``).
     n_rhs : int
         Right-hand-side evaluations.
     spectral_abscissa : float
-        Of the loop linearised at its operating point (:mod:`~dobadrc.simulation.stability`).
+        Of the loop linearised at its operating point (:mod:`~dobadrc.loop.stability`).
     holds : numpy.ndarray or None
         Sampled mode: per sample and channel, the held total input and the command.
     tail_t, tail_states : numpy.ndarray or None
@@ -144,8 +144,7 @@ class SimulationResult:
         """``(U, Y, E, V, R, RN)`` along the samples ``(t, states)`` of this run: plant
         inputs and outputs, per channel error, feedback command, reference and its n-th
         derivative (the compiled loop walks them, or its Python source)."""
-        from .loop_rhs import loop_rhs_py, loop_signals, make_view_py, make_work
-        from .reference_engine import sc_reference
+        from ..loop.rhs import loop_rhs_py, loop_signals, make_view_py, make_work, sc_reference
 
         st = self.setup
         sc = st.scenario

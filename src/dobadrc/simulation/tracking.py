@@ -1,7 +1,7 @@
 """The ``tracked`` verdict: did the run do its job, whatever its linearisation says?
 
 ``stable`` is a small-signal verdict: the loop linearised at the run's final state
-(:mod:`~dobadrc.simulation.stability`).  It says nothing of a plant that cannot hold its
+(:mod:`~dobadrc.loop.stability`).  It says nothing of a plant that cannot hold its
 reference (a quadrotor whose weight exceeds its thrust limit falls; the linearisation at
 wherever it fell may still be stable) or of a limit cycle.  ``tracked`` is the large-signal
 verdict: the run completed, and every channel's output stayed within its band of the
@@ -38,7 +38,7 @@ def tail_times(setup) -> np.ndarray:
 
 def bands(setup) -> np.ndarray:
     """Each channel's band [output units] (module docstring)."""
-    from .reference_engine import sc_reference
+    from ..loop.rhs import sc_reference
 
     sc = setup.scenario
     pl = sc.plant

@@ -126,10 +126,10 @@ def digest(obj) -> str:
 
 
 def base_digest(job) -> str:
-    """Digest of what every run of a sweep shares (a :class:`~dobadrc.simulation.sweep.SweepJob`
+    """Digest of what every run of a sweep shares (a :class:`~dobadrc.studies.sweep.SweepJob`
     without its thread count, which does not change a result): scenario, engine, tolerances,
     extra columns and their function, and the dobadrc version."""
-    from .. import __version__
+    from .._version import __version__
 
     return digest(
         {
@@ -145,7 +145,7 @@ def base_digest(job) -> str:
 
 
 def point_key(base: str, point) -> str:
-    """The run key of ``point`` (a :class:`~dobadrc.simulation.SweepPoint`) in a sweep whose
+    """The run key of ``point`` (a :class:`~dobadrc.studies.SweepPoint`) in a sweep whose
     shared part has digest ``base``."""
     spec = {"base": base, "scheme": point.scheme, "beta_scale": point.beta_scale,
             "params": point.params}  # fmt: skip

@@ -140,7 +140,7 @@ def open_store(path: str, description: dict | None = None, append: bool = False,
 
 
 class ResultStore:
-    """An SQLite result store, used by :func:`~dobadrc.simulation.run_sweep` (``store=``).
+    """An SQLite result store, used by :func:`~dobadrc.studies.run_sweep` (``store=``).
 
     Parameters
     ----------
@@ -233,7 +233,7 @@ class ResultStore:
                 f"--store {self.path} holds another sweep ({others[0]} sweep(s), {others[1]} "
                 "runs planned); give another --store, or --append to add these runs to it"
             )
-        from .. import __version__
+        from .._version import __version__
 
         cols = job.columns(any(p.sample >= 0 for p in points))
         now = time.time()

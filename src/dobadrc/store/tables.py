@@ -68,7 +68,7 @@ def write_csv(path: str, out: str) -> int:
     """Write the runs as CSV in ``sweep.csv``'s format (``true``/``false``, floats exactly);
     returns the number of rows."""
     from .._files import atomic_write
-    from ..simulation.sweep import csv_line
+    from ..studies.sweep import csv_line
 
     cols = columns(path)
     n = 0

@@ -7,10 +7,10 @@ import tomllib
 import pytest
 
 from dobadrc._toml import dumps
+from dobadrc.config.parser import scenario_from_config
 from dobadrc.experiments.crane import CraneScenario, simulate_crane
 from dobadrc.experiments.crane.as_config import crane_config
 from dobadrc.simulation import simulate
-from dobadrc.simulation.config import scenario_from_config
 
 
 @pytest.mark.parametrize("scheme", ["roeso_adrc", "dob_adrc"])

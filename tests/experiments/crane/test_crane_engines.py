@@ -6,8 +6,8 @@ import pytest
 from dobadrc.experiments.crane import CraneScenario as Scenario
 from dobadrc.experiments.crane import simulate_crane as simulate
 from dobadrc.experiments.crane.reproduce import crane_sweep
-from dobadrc.simulation import grid_points
-from dobadrc.simulation.sweep import SweepPoint, _fast_batch, monte_carlo_points, parse_range
+from dobadrc.studies import grid_points
+from dobadrc.studies.sweep import SweepPoint, _fast_batch, monte_carlo_points, parse_range
 
 
 @pytest.mark.parametrize("beta_scale", [1.0, 0.5, 1.5])
@@ -102,9 +102,9 @@ def test_sweep_rows_csv_and_grids(tmp_path):
 def test_loop_rhs_equals_independent_numpy_rhs(scheme, kw):
     """The compiled loop RHS against one written here from the design objects and the
     crane's numpy ``state_derivative`` (independent of the engine's arrays)."""
-    from dobadrc.plants import state_derivative
-    from dobadrc.simulation import build
-    from dobadrc.simulation.loop_rhs import loop_rhs_arrays, make_work
+    from dobadrc.loop import build
+    from dobadrc.loop.rhs import loop_rhs_arrays, make_work
+    from dobadrc.plants.crane import state_derivative
 
     sc = Scenario(**kw)
     setup = build(sc.to_scenario(scheme))

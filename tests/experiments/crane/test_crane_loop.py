@@ -7,8 +7,8 @@ import pytest
 from dobadrc.experiments.crane import CraneScenario as Scenario
 from dobadrc.experiments.crane import crane_record
 from dobadrc.experiments.crane import simulate_crane as simulate
-from dobadrc.experiments.crane.scenario import load_scenario, scenario_from_dict
-from dobadrc.simulation import SolverSettings
+from dobadrc.experiments.crane.scenario_file import load_scenario, scenario_from_dict
+from dobadrc.loop import SolverSettings
 
 SCHEMES = ("roeso_adrc", "dob_adrc")
 
@@ -97,7 +97,7 @@ def test_ise_converged_when_tightening_tolerances(nominal):
 
 
 def test_signals_are_consistent(nominal):
-    from dobadrc.plants import end_effector
+    from dobadrc.plants.crane import end_effector
 
     r = nominal["roeso_adrc"]
     s = r.signals()

@@ -24,7 +24,7 @@ import pytest
 
 from dobadrc.experiments.crane import CraneScenario, simulate_crane
 from dobadrc.experiments.crane.reproduce import crane_sweep
-from dobadrc.simulation import SweepPoint, grid_points
+from dobadrc.studies import SweepPoint, grid_points
 from tests import pins as P
 
 DATA = pathlib.Path(__file__).parents[2] / "data"

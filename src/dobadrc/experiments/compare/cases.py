@@ -23,9 +23,9 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from ...disturbances import StepDisturbance
+from ...loop import Channel, Scenario
 from ...plants import chain, dc_motor, pendulum, two_mass
 from ...references import RestToRest
-from ...simulation import Channel, Scenario
 
 __all__ = ["CASES", "CompareCase", "case_by_name"]
 

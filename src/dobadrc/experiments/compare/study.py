@@ -25,7 +25,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ...simulation import grid_points, run_sweep, simulate
+from ...simulation import simulate
+from ...studies import grid_points, run_sweep
 from .cases import CASES, case_by_name
 
 __all__ = ["CompareSettings", "Variant", "compare", "variants", "beta_interval"]

@@ -2,7 +2,8 @@
 ``reproduce`` and the sampled-data study, all on the generic engine."""
 
 from .runs import SCHEME_LABELS, SCHEMES, crane_record, simulate_crane
-from .scenario import ChannelTuning, CraneScenario, load_scenario, nominal_model
+from .scenario import ChannelTuning, CraneScenario, nominal_model
+from .scenario_file import load_scenario
 
 __all__ = [
     "SCHEME_LABELS",

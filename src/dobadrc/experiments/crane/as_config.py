@@ -1,7 +1,7 @@
 """The crane experiment as a generic configuration (the TOML of ``dobadrc run``).
 
 :func:`crane_config` writes a :class:`~dobadrc.experiments.crane.CraneScenario` as the
-config dict :func:`dobadrc.simulation.config.scenario_from_config` reads: the built-in
+config dict :func:`dobadrc.config.parser.scenario_from_config` reads: the built-in
 ``crane`` plant, the two flat-output channels with their betas (eq 25, 28) and Bezier
 references, SPEC's disturbances and the experiment's solver settings.  Simulated, it is the
 same run as :func:`~dobadrc.experiments.crane.simulate_crane` (tested to the last bit), so a
@@ -10,7 +10,7 @@ tuning found on the crane (``dobadrc app``, ``dobadrc tune``) is a file every co
 
 from __future__ import annotations
 
-from ...plants import CraneParams
+from ...plants.crane import CraneParams
 from .scenario import CraneScenario
 
 __all__ = ["crane_config"]

@@ -29,9 +29,10 @@ import numpy as np
 
 from ..._json import json_safe
 from ..._outdir import output_folder
-from ...simulation import build, grid_points, run_sweep
+from ...loop import build
 from ...simulation.engines import compile_notice
 from ...simulation.plotting import plot_channels
+from ...studies import grid_points, run_sweep
 from .fig5 import fig5_comparison, plot_robustness
 from .report import report_text
 from .runs import SCHEME_LABELS, SCHEMES, crane_record, end_effector_error, simulate_crane
@@ -59,7 +60,7 @@ def _savefig(fig, path):
 
 
 def crane_sweep(scenario: CraneScenario, points, **kw):
-    """:func:`~dobadrc.simulation.run_sweep` on the crane, with its extra columns
+    """:func:`~dobadrc.studies.run_sweep` on the crane, with its extra columns
     (``reached_target``, ``end_effector_error_m``)."""
 
     def extra(res):

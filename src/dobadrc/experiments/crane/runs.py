@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...plants import end_effector
+from ...plants.crane import end_effector
 from ...simulation import simulate
 from .scenario import CraneScenario
 

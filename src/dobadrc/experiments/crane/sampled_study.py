@@ -11,8 +11,9 @@ from __future__ import annotations
 import numpy as np
 
 from ...design import DISCRETIZATIONS
-from ...simulation import build, run_batch
-from ...simulation.stability import spectral_abscissa
+from ...loop import build
+from ...loop.stability import spectral_abscissa
+from ...simulation import run_batch
 from .runs import simulate_crane
 from .scenario import CraneScenario
 

@@ -1,5 +1,5 @@
 """CraneScenario: every setting of the paper's crane experiment (SPEC section 2), with TOML
-I/O, and its translation into the generic engine's :class:`~dobadrc.simulation.Scenario`.
+I/O, and its translation into the generic engine's :class:`~dobadrc.loop.Scenario`.
 
 Defaults are SPEC's: y1 loop n = 2 with (wn, zeta, eps) = (4, 1, 0.2), y2 loop n = 4 with
 (12, 1.5, 0.3); Bezier references from rest at q = 0 to the rest pose with end effector
@@ -50,20 +50,24 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import asdict, astuple, dataclass, field, fields, replace
+from dataclasses import asdict, astuple, dataclass, field, replace
 
 import numpy as np
 
-from ..._toml import read_toml
 from ...design import DISCRETIZATIONS, tuning_from_bandwidth
 from ...disturbances import SineDisturbance, SpecWaveform, TabulatedDisturbance
-from ...plants import PARAM_NAMES, CraneParams, crane_plant, flat_output_rows, input_gains
-from ...plants import rest_pose as _rest_pose
+from ...loop import Channel, Scenario, SolverSettings
+from ...loop.scenario import DEFAULT_DISCRETIZATION
+from ...plants.crane import (
+    CraneParams,
+    crane_plant,
+    flat_output_rows,
+    input_gains,
+)
+from ...plants.crane import rest_pose as _rest_pose
 from ...references import RestToRest
-from ...simulation import Channel, Scenario, SolverSettings
-from ...simulation.loop import DEFAULT_DISCRETIZATION
 
-__all__ = ["ChannelTuning", "CraneScenario", "file_fields", "load_scenario", "nominal_model"]
+__all__ = ["ChannelTuning", "CraneScenario", "nominal_model"]
 
 DISTURBANCE_MODES = ("force", "voltage", "none")
 WAVEFORMS = ("spec", "sine", "function")
@@ -106,7 +110,7 @@ class CraneScenario:
     (xi1, xi2)`` (``"function"``, vectorised in t; tabulated every ``table_dt`` s and
     interpolated by cubic Catmull-Rom splines so that the compiled engine can use it).
     ``sample_time`` switches to sampled-data controllers (``discretization``; see
-    :mod:`dobadrc.design.discrete` for the timing convention), with optional
+    :mod:`dobadrc.design.discrete.controller` for the timing convention), with optional
     ``voltage_limit``/``rate_limit`` on ``(E1, E2)``, a one-sample ``delay``, and the
     observers reading the applied input (default) or the raw command.
     """
@@ -374,70 +378,3 @@ def _check_number(name, value, positive=False):
         raise ValueError(f"scenario field {name}: must be a finite number (got {value!r})")
     if positive and value <= 0:
         raise ValueError(f"scenario field {name}: must be > 0 (got {value!r})")
-
-
-def file_fields() -> list:
-    """The fields a scenario file may set (every field with a ``doc``), in class order."""
-    return [f for f in fields(CraneScenario) if "doc" in f.metadata]
-
-
-_TOP = {f.name for f in file_fields()} - {"crane", "nominal", "solver", "y1", "y2"}
-
-
-def scenario_from_dict(data: dict, base: CraneScenario | None = None) -> CraneScenario:
-    """Build a scenario from a (TOML-shaped) dict, naming any bad or unknown field."""
-    base = base or CraneScenario()
-    if not isinstance(data, dict):
-        raise ValueError("scenario must be a table of settings")
-    changes = {}
-    for key, value in data.items():
-        if key in ("y1", "y2"):
-            changes[key] = _sub(key, value, ChannelTuning, asdict(getattr(base, key)))
-        elif key == "solver":
-            changes[key] = _sub(key, value, SolverSettings, asdict(base.solver))
-        elif key in ("crane", "nominal"):
-            if not isinstance(value, dict):
-                raise ValueError(f"scenario field {key}: must be a table of crane parameters")
-            unknown = set(value) - set(PARAM_NAMES)
-            if unknown:
-                raise ValueError(
-                    f"scenario field {key}.{sorted(unknown)[0]}: unknown crane "
-                    f"parameter (known: {', '.join(PARAM_NAMES)})"
-                )
-            try:
-                changes[key] = getattr(base, key).replace(**value)
-            except ValueError as exc:
-                raise ValueError(f"scenario field {key}: {exc}") from None
-        elif key in _TOP:
-            listy = key in (
-                "target",
-                "sine_amplitude",
-                "voltage_limit",
-                "rate_limit",
-            ) and isinstance(value, list)
-            changes[key] = tuple(value) if listy else value
-        else:
-            raise ValueError(
-                f"scenario field {key}: unknown setting "
-                f"(known: {', '.join(sorted(_TOP | {'y1', 'y2', 'crane', 'nominal', 'solver'}))})"
-            )
-    return replace(base, **changes)
-
-
-def _sub(key, value, cls, defaults):
-    if not isinstance(value, dict):
-        raise ValueError(f"scenario field {key}: must be a table")
-    names = {f.name for f in fields(cls)}
-    for k, v in value.items():
-        if k not in names:
-            raise ValueError(
-                f"scenario field {key}.{k}: unknown (known: {', '.join(sorted(names))})"
-            )
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise ValueError(f"scenario field {key}.{k}: must be a finite number (got {v!r})")
-    return cls(**{**defaults, **value})
-
-
-def load_scenario(path: str) -> CraneScenario:
-    """Read a scenario TOML file (see module docstring); errors name the field or the line."""
-    return scenario_from_dict(read_toml(path))

@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from .crane import (
+from .equations import (
     P_BM1,
     P_BM2,
     P_G,
@@ -128,7 +128,7 @@ def rest_pose(params: CraneParams, X: float, Y: float, x_ref: float = 0.0) -> np
     ValueError
         If no balanced pose reaches ``Y`` (out of reach), or inputs are not finite.
     """
-    from .._roots import brentq  # scipy's algorithm, without importing scipy.optimize
+    from ..._roots import brentq  # scipy's algorithm, without importing scipy.optimize
 
     if not (math.isfinite(X) and math.isfinite(Y)):
         raise ValueError(f"target (X, Y) must be finite (got {X!r}, {Y!r})")

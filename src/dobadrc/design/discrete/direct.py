@@ -5,7 +5,7 @@ design object as a whole.
 exactly (ZOH) discretised extended chain ``x = (e, e', ..., e^(n-1), xi)``, ``xi`` constant over
 a sample and entering like ``beta u``; observers are in current form (``D`` feeds ``e_k``
 through).  :func:`discretize_controller` picks it for ``method="direct"`` and
-:func:`~dobadrc.design.discrete.discretize` otherwise.
+:func:`~dobadrc.design.discrete.controller.discretize` otherwise.
 """
 
 from __future__ import annotations
@@ -14,9 +14,9 @@ import math
 
 import numpy as np
 
-from .discrete import DISCRETIZATIONS, DiscreteSystem, _check_ts, chain_zoh, discretize
-from .dob import compose_dob_adrc
-from .linear import LinearSystem
+from ..dob import compose_dob_adrc
+from ..linear import LinearSystem
+from .controller import DISCRETIZATIONS, DiscreteSystem, _check_ts, chain_zoh, discretize
 
 __all__ = ["direct_design", "discretize_controller"]
 
@@ -110,8 +110,8 @@ def direct_design(
     DiscreteSystem
         Inputs ``(e, u_applied)``; outputs ``u`` and the estimates (as in continuous time).
     """
-    from .leso import _check_leso_tuning
-    from .roeso import check_tuning
+    from ..leso import _check_leso_tuning
+    from ..roeso import check_tuning
 
     Ts = _check_ts(Ts)
     if scheme not in DIRECT_SCHEMES:

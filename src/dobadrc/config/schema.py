@@ -1,11 +1,11 @@
 """Every key of the configuration file (``dobadrc run``, ``sweep --config``, ``tune``): its
 type, default and meaning, in one place.
 
-The parser (:mod:`dobadrc.simulation.config`) accepts exactly these keys and takes its
+The parser (:mod:`dobadrc.config.parser`) accepts exactly these keys and takes its
 defaults from here; the documentation's configuration reference is rendered from the same
 tables (:func:`config_tables`), so the two cannot drift apart.  Defaults that belong to a
-library type (a :class:`~dobadrc.simulation.Channel` field, a
-:class:`~dobadrc.simulation.SolverSettings` field, a reference's or disturbance's argument)
+library type (a :class:`~dobadrc.loop.Channel` field, a
+:class:`~dobadrc.loop.SolverSettings` field, a reference's or disturbance's argument)
 are read from that type, not repeated here.
 """
 
@@ -17,8 +17,8 @@ import inspect
 from dataclasses import dataclass
 
 from ..disturbances import SineDisturbance, SpecWaveform, StepDisturbance
+from ..loop.scenario import Channel, SolverSettings
 from ..references import ConstantReference, RestToRest
-from .loop import Channel, SolverSettings
 
 __all__ = ["REQUIRED", "ConfigKey", "ConfigTable", "Note", "config_tables", "table"]
 

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .crane import CraneParams, state_derivative
-from .crane_statics import flat_output_rows
+from .equations import CraneParams, state_derivative
+from .statics import flat_output_rows
 
 __all__ = ["crane_iosystem"]
 

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..design.direct import discretize_controller
+from ..design.discrete.direct import discretize_controller
 from .budget import check_run
 
 __all__ = ["Batch", "Run", "RunSetup", "Shared", "build", "compressed_rows", "stack"]

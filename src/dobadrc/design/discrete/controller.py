@@ -30,8 +30,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validation import check_positive
-from .linear import LinearSystem
+from ..._validation import check_positive
+from ..linear import LinearSystem
 from .sample_step import run_samples, sample_bounds, sample_step, solve_limited
 
 __all__ = [
@@ -281,7 +281,7 @@ class DiscreteController:
         ``u_applied`` overrides the applied input (e.g. measured at the actuator); otherwise it
         is the command limited to ``[u_min, u_max]`` (extra, per-sample limits such as
         ``limit - feedforward``), the object's limits and its rate limit.  The arithmetic is
-        :func:`~dobadrc.design.sample_step.sample_step`, the one the engine compiles.
+        :func:`~dobadrc.design.discrete.sample_step.sample_step`, the one the engine compiles.
         """
         S = self.system
         if u_applied is not None:

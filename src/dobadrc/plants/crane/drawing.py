@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .crane import P_L1, P_L2, CraneParams, end_effector
+from .equations import P_L1, P_L2, CraneParams, end_effector
 
 __all__ = ["draw_crane", "plot_poses"]
 

@@ -8,7 +8,7 @@ Objective of a candidate ``x`` (per channel ``log10 wn``, ``zeta``, ``eps``)::
 
 with the ISE of the nominal run (fast engine; a run that does not complete or is unstable
 costs 1e6) and the stable fraction over ``samples`` scrambled Sobol plants
-(:func:`~dobadrc.simulation.robust.robust_set`).  The optimiser is scipy's
+(:func:`~dobadrc.studies.robust.robust_set`).  The optimiser is scipy's
 ``differential_evolution``: derivative-free (the stable fraction is piecewise constant),
 bounded, seeded (reproducible), and it evaluates a population, which suits an objective
 of a few hundred milliseconds; optuna would add a dependency for no gain here.  Every
@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["TuneResult", "TuneSettings", "pareto_front", "tune"]
+__all__ = ["TuneResult", "TuneSettings", "pareto_front", "tune", "tuned_config"]
 
 
 @dataclass(frozen=True)
@@ -119,7 +119,7 @@ def tune(scenario, settings: TuneSettings = TuneSettings(), progress=None) -> Tu
     from scipy.optimize import differential_evolution
 
     from ..simulation import simulate
-    from ..simulation.robust import robust_set
+    from .robust import robust_set
 
     s = settings
     if not 0 < s.min_stable <= 1:
@@ -176,3 +176,25 @@ def tune(scenario, settings: TuneSettings = TuneSettings(), progress=None) -> Tu
     return TuneResult(tunings, ise or {}, ise0, frac, frac_start,
                       bool(feasible) and frac >= s.min_stable - 0.02, evaluations,
                       time.perf_counter() - t0)  # fmt: skip
+
+
+def tuned_config(path: str, kind: str, sc, tunings) -> str:
+    """The config file at ``path`` with every channel's ``(wn, zeta, eps)`` replaced by
+    ``tunings`` (TOML text; ``kind``: "generic" or "crane", the file's dialect; ``sc``: its
+    scenario).  A plant file is named by its absolute path, so the result runs from anywhere."""
+    import os
+
+    from .._toml import dumps, read_toml
+
+    data = read_toml(path)
+    base = os.path.dirname(os.path.abspath(path))
+    if kind == "generic":
+        plant = data.get("plant", {})
+        if "file" in plant:
+            plant["file"] = os.path.normpath(os.path.join(base, plant["file"]))
+        for ch, t in zip(data["channel"], tunings, strict=True):
+            ch.update(wn=t[0], zeta=t[1], eps=t[2])
+    else:
+        for name, t in zip(sc.channel_names, tunings, strict=True):
+            data.setdefault(name, {}).update(wn=t[0], zeta=t[1], eps=t[2])
+    return dumps(data)

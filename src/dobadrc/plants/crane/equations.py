@@ -22,7 +22,7 @@ Lagrangian (eq 18-20, with the ``L1^2`` eq 22 lost restored)::
 
 This module holds the parameters, the equations of motion as pure array functions
 (vectorised over any leading batch shape), energies and kinematics; the linearisation, flat
-outputs, gains and rest poses are in :mod:`dobadrc.plants.crane_statics`.
+outputs, gains and rest poses are in :mod:`dobadrc.plants.crane.statics`.
 """
 
 from __future__ import annotations

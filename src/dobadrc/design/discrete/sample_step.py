@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._numba import stable_njit
+from ..._numba import stable_njit
 
 __all__ = ["run_samples", "sample_bounds", "sample_step", "solve_limited"]
 

@@ -24,9 +24,9 @@ import functools
 
 import numpy as np
 
-from ._kernels import _cfunc
-from .base import Plant
-from .crane import (
+from .._kernels import _cfunc
+from ..base import Plant
+from .equations import (
     P_G,
     P_K,
     P_KM1,
@@ -39,7 +39,7 @@ from .crane import (
     crane_accelerations,
     motor_forces,
 )
-from .crane_statics import flat_output_rows, holding_inputs, rest_pose
+from .statics import flat_output_rows, holding_inputs, rest_pose
 
 __all__ = ["OUTPUT_ROW_NAMES", "PHYSICAL_PARAMS", "UNCERTAIN_PARAMS", "crane_plant"]
 
@@ -51,7 +51,7 @@ _R = len(PARAM_NAMES)  # first output-row parameter
 
 
 def _jit(fn):
-    from .._numba import stable_njit
+    from ..._numba import stable_njit
 
     return stable_njit(cache=True, inline="always", error_model="numpy")(fn)
 
@@ -185,7 +185,7 @@ def _equilibrium(p, y_target, motors, th2_hint):
     """The rest state with flat outputs ``y_target``: the unactuated link balances
     (``th1 = th2 - m2 g lc2 sin(th2)/k``), ``r1 . q = y1``, ``r3 . q = y2`` (root nearest the
     nominal rest pose); inputs are the holding inputs."""
-    from .._roots import brentq  # scipy's algorithm, without importing scipy.optimize
+    from ..._roots import brentq  # scipy's algorithm, without importing scipy.optimize
 
     r1, r3 = p[_R : _R + 3], p[_R + 3 : _R + 6]
     y1f, y2f = float(y_target[0]), float(y_target[1])

@@ -21,9 +21,9 @@ import numpy as np
 
 from .. import _csv
 from .._files import check_target, temp_prefix
-from .arrays import build
-from .budget import check_sweep
-from .engines import ENGINES, run_batch, simulate
+from ..loop.arrays import build
+from ..loop.budget import check_sweep
+from ..simulation.engines import ENGINES, run_batch, simulate
 
 __all__ = [
     "InProcess",
@@ -264,6 +264,7 @@ def run_sweep(
     scenario,
     points,
     engine: str = "fast",
+    *,
     workers: int | None = None,
     progress: bool = True,
     csv_path: str | None = None,
@@ -377,7 +378,7 @@ def _name_plant_error(scenario, points, results, rtol, atol) -> None:
     finite state) is replayed in Python and raises; the sweep then ends with that one line,
     every chunk committed before kept.  One replay per chunk at most
     (:func:`~dobadrc.simulation.engines.raise_plant_error`)."""
-    from .engines import raise_plant_error
+    from ..simulation.engines import raise_plant_error
 
     if not (scenario.plant.compiled and scenario.plant.python_code):
         return

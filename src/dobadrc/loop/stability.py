@@ -25,7 +25,13 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["holding_rest", "linearised_loop", "operating_point", "spectral_abscissa"]
+__all__ = [
+    "holding_rest",
+    "linearised_loop",
+    "operating_point",
+    "operating_point_summary",
+    "spectral_abscissa",
+]
 
 
 def _quiet(sh):
@@ -145,8 +151,7 @@ def linearised_loop(setup, result=None):
     settled), ``Ts = None`` for a continuous loop (``A`` its Jacobian) or the sample time of a
     sampled one (``A`` the closed loop's transition matrix); ``None`` without an operating
     point."""
-    from .engines import plant_matrices_callable
-    from .loop_rhs import make_work
+    from .rhs import make_work, plant_matrices_callable
 
     op = operating_point(setup, result)
     if op is None:
@@ -243,3 +248,15 @@ def _sampled_matrix(setup, plant):
         o += m
     Acl[:n, :n] += Phi
     return Acl
+
+
+def operating_point_summary(setup) -> dict | None:
+    """The rest state the loop of ``setup`` is linearised at (``x``: plant states,
+    ``holding_inputs``) and how it was found, as a JSON-ready dict; ``None`` without one."""
+    sc = setup.scenario
+    op = operating_point(setup)
+    if op is None:
+        return None
+    how = ("the plant's equilibrium" if sc.plant.equilibrium is not None
+           else "solved for the holding inputs")  # fmt: skip
+    return {"x": op[0][: sc.plant.nx].tolist(), "holding_inputs": op[1].tolist(), "how": how}

@@ -2,7 +2,7 @@
 
 The plant enters as two typed function arguments ``f``, ``h`` (C callbacks
 ``void(t, x*, u*, p*, out*)``, see :mod:`dobadrc.plants.base`); the run's data as a
-:data:`View`: the named arrays of :mod:`dobadrc.simulation.arrays` and the scratch
+:data:`View`: the named arrays of :mod:`dobadrc.loop.arrays` and the scratch
 :data:`Work`, seen through raw pointers (flat, row-major).  Pointers carry no reference
 counts: handing the named tuples of arrays themselves to the hot loop measured 3x slower
 (numba counts references of every array of a tuple it passes or inlines).  In Python the
@@ -18,7 +18,7 @@ One evaluation at ``(t, s)``::
     per disturbance: u[in_d] += d(t)
     dx = f(t, x, u, p);  x_c' = A_c x_c + b_e e_c + b_u u_c;  ISE_c' = e_c^2
 
-``A_c x_c`` runs over the nonzero entries only (:func:`~dobadrc.simulation.arrays.compressed_rows`).
+``A_c x_c`` runs over the nonzero entries only (:func:`~dobadrc.loop.arrays.compressed_rows`).
 """
 
 from __future__ import annotations
@@ -39,6 +39,8 @@ __all__ = [
     "loop_rhs_arrays",
     "loop_rhs_py",
     "loop_signals",
+    "plant_matrices_callable",
+    "sc_reference",
     "make_view",
     "make_work",
     "plant_matrices",
@@ -252,3 +254,27 @@ def _make_plant_matrices(rhs, view):
 #: compiled (plant as C callbacks) and in Python (plants that do not compile)
 plant_matrices = _jit(_make_plant_matrices(loop_rhs, make_view))
 plant_matrices_py = _make_plant_matrices(loop_rhs_py, make_view_py)
+
+
+def plant_matrices_callable(setup):
+    """``(t, s, held, shared, run, w) -> (A, B, C)`` of the setup's plant (compiled or Python;
+    :func:`~dobadrc.loop.rhs.plant_matrices`)."""
+    ks = setup.scenario.plant.kernels()
+    if ks is not None:
+        f, h = ks
+        return lambda t, s, held, sh, run, w: plant_matrices(t, s, held, f, h, sh, run, w)
+    pl = setup.scenario.plant
+    return lambda t, s, held, sh, run, w: plant_matrices_py(
+        t, s, held, pl.f_into, pl.h_into, sh, run, w
+    )
+
+
+def sc_reference(setup, t, c, v=None):
+    """``(r, r^(n))`` of channel ``c`` at ``t`` (the engine's own evaluation); ``v`` is a
+    view from ``make_view_py`` (made here when not given)."""
+    if v is None:
+        v = make_view_py(setup.shared, setup.run, make_work(setup.shared, setup.run.ns))
+    return reference_value(
+        float(t), c, v.ref_kind[c], v.ref_par, v.ref_c0, v.ref_n0[c], v.ref_cn, v.ref_nn[c],
+        v.ncol, v.ch_order[c], v.tables, v.ref_tab[2 * c], v.ref_tab[2 * c + 1],
+    )  # fmt: skip

@@ -2,7 +2,7 @@
 the beta scale of every channel's controller, or the scale of one plant parameter (issue 12).
 
 The loop's local stability at scale ``s`` is the sign of the spectral abscissa of the loop
-linearised at its operating point (:func:`~dobadrc.simulation.stability.spectral_abscissa`,
+linearised at its operating point (:func:`~dobadrc.loop.stability.spectral_abscissa`,
 continuous or sampled).  From ``s = 1`` (which must be stable) the scale is stepped
 geometrically outward (ratio ``1 + step``, default 0.5 %) until the loop is unstable or the
 bound (``1e-3`` / ``1e3``) is reached, and the crossing is bisected to ``rtol`` (1e-10).  A
@@ -24,8 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._bisect import boundary
-from .arrays import build
-from .stability import spectral_abscissa
+from ..loop.arrays import build
+from ..loop.stability import spectral_abscissa
 from .sweep import SweepPoint, point_scenario
 
 __all__ = [
@@ -66,7 +66,7 @@ NO_OPERATING_POINT = (
 
 
 def _require_operating_point(scenario) -> None:
-    from .stability import operating_point
+    from ..loop.stability import operating_point
 
     if operating_point(build(scenario)) is None:
         raise ValueError(NO_OPERATING_POINT)

@@ -1,0 +1,164 @@
+"""The ``[plant]`` table of a config: a Python file or module, an LTI system, or a built-in
+plant with its parameters (a config is code where it names a Python file: see
+:mod:`dobadrc.config.parser`)."""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+import os
+import sys
+
+import numpy as np
+
+from .._files import protect
+from ..plants import BUILTIN, Plant
+from ._fields import as_index, as_kind, as_number, as_table, as_vector, check_unknown, field_error
+from .schema import table
+
+__all__ = ["plant_from_table"]
+
+
+def _load_module(pl, base_dir):
+    if "file" in pl:
+        path = pl["file"]
+        if not isinstance(path, str):
+            raise field_error("plant.file", "must be a path")
+        path = os.path.join(base_dir, path)
+        if not os.path.isfile(path):
+            raise field_error("plant.file", f"{path} does not exist")
+        protect(path)  # an input of the running command: no writer replaces it
+        name = "dobadrc_user_" + os.path.splitext(os.path.basename(path))[0]
+        spec = importlib.util.spec_from_file_location(name, path)
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules[name] = mod
+        try:
+            # the file's code run directly, not through importlib's loader: Ctrl-C during a
+            # slow plant import is then raised at once (the console script holds an
+            # interrupt back only inside the import machinery, where raising is unsafe)
+            with open(path, "rb") as fh:
+                code = compile(fh.read(), path, "exec")
+            exec(code, mod.__dict__)  # noqa: S102 - a config's plant file is code (module doc)
+        except SystemExit as exc:  # a plant file's sys.exit() ends no dobadrc command
+            raise field_error("plant.file", f"{path} called sys.exit({exc.code!r}) while it was "
+                       "imported") from None  # fmt: skip
+        except Exception as exc:
+            raise field_error("plant.file", f"{path} failed to import: {exc}") from None
+        return mod
+    if "module" in pl:
+        if not isinstance(pl["module"], str):
+            raise field_error("plant.module", "must be a module name")
+        if pl["module"].split(".")[0] in sys.stdlib_module_names:
+            raise field_error("plant.module", f"{pl['module']!r} is a module of Python's standard "
+                       "library, not a plant (a config's module is imported and run)")  # fmt: skip
+        try:
+            return importlib.import_module(pl["module"])
+        except SystemExit as exc:
+            msg = f"{pl['module']!r} called sys.exit({exc.code!r}) while it was imported"
+            raise field_error("plant.module", msg) from None
+        except Exception as exc:
+            raise field_error("plant.module", f"cannot import {pl['module']!r}: {exc}") from None
+    raise field_error("plant", 'kind "python" needs file or module')
+
+
+def plant_from_table(pl, base_dir, need_inputs=1) -> Plant:
+    """The :class:`~dobadrc.Plant` of a config's ``[plant]`` table ``pl`` (files relative to
+    ``base_dir``; ``need_inputs``: the inputs the channels and disturbances address)."""
+    pl = as_table(pl, "plant")
+    kind = as_kind(pl, "plant")
+    params = as_table(pl.get("params", {}), "plant.params")
+    for k, v in params.items():
+        as_number(v, f"plant.params.{k}")
+    x0 = pl.get("x0")
+    if x0 is not None:
+        x0 = as_vector(x0, "plant.x0")
+    if not isinstance(pl.get("name", ""), str):
+        raise field_error("plant.name", f"must be a string (got {pl['name']!r})")
+    if kind == "python":
+        check_unknown(pl, table("plant_python").names(), "plant")
+        mod = _load_module(pl, base_dir)
+        fns = []
+        for key in ("rhs", "output"):
+            if key not in pl:
+                raise field_error(f"plant.{key}", "missing (name of a function in the plant file)")
+            fn = getattr(mod, str(pl[key]), None)
+            if not callable(fn):
+                raise field_error(f"plant.{key}", f"no function {pl[key]!r} in the plant file")
+            fns.append(fn)
+        if x0 is None:
+            raise field_error("plant.x0", "missing (the initial state fixes the number of states)")
+        x0 = np.asarray(x0, dtype=float)
+        p = np.array(list(params.values()), dtype=float)
+        try:
+            y = np.asarray(fns[1](0.0, x0.copy(), np.zeros(64), p), dtype=float)
+            nu = _count_inputs(fns[0], x0, p)
+        except ValueError:
+            raise
+        except Exception as exc:
+            raise field_error("plant.output", f"failed at x0: {exc}") from None
+        stem = os.path.splitext(os.path.basename(pl.get("file", pl.get("module", "plant"))))[0]
+        try:
+            return Plant.from_functions(
+                fns[0], fns[1], states=x0.size, inputs=max(nu, need_inputs),
+                outputs=max(y.size, 1), params=params, x0=x0, name=pl.get("name", stem),
+            )  # fmt: skip
+        except ValueError as exc:
+            raise field_error("plant", str(exc)) from None
+    if kind == "lti":
+        check_unknown(pl, table("plant_lti").names(), "plant")
+        mats = []
+        for key in ("A", "B", "C"):
+            if key not in pl:
+                raise field_error(f"plant.{key}", "missing (a list of rows)")
+            mats.append(pl[key])
+        mats.append(pl.get("D", []))
+        for key, m in zip("ABCD", mats, strict=True):  # numbers only: TOML true is not 1.0
+            for i, row in enumerate(m if isinstance(m, list) else [m]):
+                for j, v in enumerate(row if isinstance(row, list) else [row]):
+                    as_number(v, f"plant.{key}[{i}][{j}]")
+        try:
+            return Plant.from_lti(tuple(mats), x0=x0, name=pl.get("name", "lti"))
+        except (ValueError, TypeError) as exc:
+            raise field_error("plant", str(exc)) from None
+    if kind in BUILTIN:
+        check_unknown(pl, table("plant_builtin").names(), "plant")
+        if kind == "crane":
+            from ..plants.crane import CraneParams, crane_plant
+
+            try:
+                return crane_plant(CraneParams().replace(**params))
+            except ValueError as exc:
+                raise field_error("plant.params", str(exc)) from None
+        kw = {} if x0 is None else {"x0": x0}
+        if kind == "chain":
+            kw["n"] = as_index(
+                pl.get("order", table("plant_builtin").default("order")), "plant.order"
+            )
+        try:
+            plant = BUILTIN[kind](**kw)
+        except ValueError as exc:
+            raise field_error("plant", str(exc)) from None
+        try:
+            plant.params = plant.with_params(**params)
+        except ValueError as exc:
+            raise field_error("plant.params", str(exc)) from None
+        return plant
+    known = ", ".join(BUILTIN)
+    raise field_error("plant.kind", f"must be python, lti or one of {known} (got {kind!r})")
+
+
+def _count_inputs(f, x0, p):
+    """Smallest number of inputs ``f`` accepts and returns the right shape for."""
+    last = None
+    for nu in range(1, 17):
+        try:
+            v = np.asarray(f(0.0, x0.copy(), np.zeros(nu), p), dtype=float)
+        except IndexError as exc:
+            last = exc
+            continue
+        except Exception as exc:
+            raise field_error("plant.rhs", f"failed at x0: {exc}") from None
+        if v.shape != x0.shape:
+            raise field_error("plant.rhs", f"must return shape {x0.shape} (got {v.shape})")
+        return nu
+    raise field_error("plant.rhs", f"failed at x0 for every input count: {last}")
