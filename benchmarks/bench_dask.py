@@ -35,7 +35,15 @@ def crane_points(runs: int):
     sc = crane.to_scenario()
     nominal = dict(zip(sc.plant.param_names, sc.plant_params(), strict=True))
     names = list(UNCERTAIN_PARAMS)
-    pts = monte_carlo_points(["roeso_adrc", "dob_adrc"], [1.0], runs // 2, 0, 0.1, names, nominal)
+    pts = monte_carlo_points(
+        ["roeso_adrc", "dob_adrc"],
+        [1.0],
+        runs // 2,
+        seed=0,
+        spread=0.1,
+        names=names,
+        nominal=nominal,
+    )
     return crane, pts
 
 

@@ -115,7 +115,9 @@ class Engine:
         sc = self.crane.to_scenario()
         nominal = dict(zip(sc.plant.param_names, sc.plant_params(), strict=True))
         schemes = ["roeso_adrc", "dob_adrc"]
-        self.points = sim.monte_carlo_points(schemes, [1.0], runs // 2, 0, 0.1, names, nominal)
+        self.points = sim.monte_carlo_points(
+            schemes, [1.0], runs // 2, seed=0, spread=0.1, names=names, nominal=nominal
+        )
         self.sweep(self.crane, self.points[:4], progress=False)  # compile or load the kernel
         point_scenario = importlib.import_module(f"{package}.simulation.sweep").point_scenario
         self.run_batch = importlib.import_module(f"{package}.simulation.engines").run_batch

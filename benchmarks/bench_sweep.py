@@ -104,7 +104,7 @@ def tolerances():
     cases = {
         "beta sweep (202 runs)": grid_points(SCHEMES, np.linspace(0.5, 1.5, 101)),
         "Monte Carlo (60 runs)": monte_carlo_points(
-            SCHEMES, [1.0], 30, 0, 0.1, list(UNCERTAIN_PARAMS), nominal
+            SCHEMES, [1.0], 30, seed=0, spread=0.1, names=list(UNCERTAIN_PARAMS), nominal=nominal
         ),
     }
     tols = [(1e-5, 1e-5), (1e-6, 1e-6), (1e-6, 1e-10), (1e-7, 1e-7), (1e-7, 1e-10),

@@ -14,14 +14,14 @@ with twice the slope, which is its better disturbance rejection.
 
 import numpy as np
 
-from dobadrc import tuning_from_bandwidth
+from dobadrc import tuning_from_paper
 from dobadrc.analysis import disturbance_sensitivities, fig2, frequency_grid
 
 fig = fig2(eps_values=(0.1, 0.2, 0.5), n=4, wn=1.0, zeta=1.0)
 
 # %%
 # The same functions as numbers: at 0.1 rad/s the DOB+ADRC's e/xi is far below ROESO-ADRC's.
-t = tuning_from_bandwidth(4, wn=1.0, zeta=1.0, eps=0.2)
+t = tuning_from_paper(4, wn=1.0, zeta=1.0, eps=0.2)
 fr = disturbance_sensitivities(4, t, frequency_grid(1e-2, 1e3, 400))
 k = int(np.argmin(abs(fr.omega - 0.1)))
 for label in fr.names:

@@ -15,7 +15,7 @@ from which the linearised sampled loop is unstable: Tustin stays within 0.3 % at
 stable to about 10 ms; ZOH emulation loses stability below about 1 ms.
 """
 
-from dobadrc import DOBADRC, tuning_from_bandwidth
+from dobadrc import DOBADRC, tuning_from_paper
 from dobadrc.analysis import max_stable_sample_time
 from dobadrc.experiments.crane import CraneScenario
 from dobadrc.experiments.crane.sampled_study import plot_sampled_study, sampled_study, study_table
@@ -27,7 +27,7 @@ fig = plot_sampled_study(study)
 # %%
 # On the nominal chain of the y2 loop (n = 4) the limits are computed, not scanned by
 # simulation: the largest stable sample time of each discretisation.
-c = DOBADRC(4, beta=80.212, tuning=tuning_from_bandwidth(4, 12.0, 1.5, 0.3))
+c = DOBADRC(4, beta=80.212, tuning=tuning_from_paper(4, 12.0, 1.5, eps=0.3))
 for method in ("zoh", "tustin", "euler", "direct"):
     ts = max_stable_sample_time(c, method)["max_stable_sample_time"]
     print(

@@ -39,7 +39,8 @@ for scheme, label in labels.items():
     res = simulate(
         Scenario(plant, [ch], [StepDisturbance(input=1, amplitude=0.5, time=3.0)], t_final=5.0)
     )
-    iv = beta_interval(design_from_paper(scheme, 2, beta, *tuning))
+    wn, zeta, eps = tuning
+    iv = beta_interval(design_from_paper(scheme, 2, beta, wn=wn, zeta=zeta, eps=eps))
     hi = iv["beta_scale_max"]
     print(
         f"{label:10s} ISE = {res.ISE(0):.4g}   beta interval ({iv['beta_scale_min'] or 0:.3g}, "

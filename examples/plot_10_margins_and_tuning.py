@@ -17,13 +17,13 @@ mass and length: which plants the design keeps stable.  Finally the tuner search
 
 import matplotlib.pyplot as plt
 
-from dobadrc import DOBADRC, Channel, ConstantReference, Scenario, pendulum, tuning_from_bandwidth
+from dobadrc import DOBADRC, Channel, ConstantReference, Scenario, pendulum, tuning_from_paper
 from dobadrc.analysis import beta_interval, loop_gain, loop_margins
 from dobadrc.design import discretize_controller
 from dobadrc.studies.robust import robust_set
 from dobadrc.studies.tune import TuneSettings, tune
 
-c = DOBADRC(2, beta=4.0, tuning=tuning_from_bandwidth(2, 4.0, 1.0, 0.25))
+c = DOBADRC(2, beta=4.0, tuning=tuning_from_paper(2, 4.0, 1.0, eps=0.25))
 dc = discretize_controller(c, 0.02, "tustin")
 m = loop_margins(loop_gain(c, dc))
 print(f"gain margins {m.gain_margin_lower:.3g} .. {m.gain_margin_upper:.3g}, "

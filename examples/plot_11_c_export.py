@@ -19,11 +19,11 @@ import tempfile
 import matplotlib.pyplot as plt
 import numpy as np
 
-from dobadrc import DOBADRC, DiscreteController, tuning_from_bandwidth
+from dobadrc import DOBADRC, DiscreteController, tuning_from_paper
 from dobadrc.codegen import export_c, load_c_controller
 from dobadrc.design import discretize_controller
 
-c = DOBADRC(2, beta=4.0, tuning=tuning_from_bandwidth(2, 6.0, 1.0, 0.25))
+c = DOBADRC(2, beta=4.0, tuning=tuning_from_paper(2, 6.0, 1.0, eps=0.25))
 py = DiscreteController(discretize_controller(c, 0.005, "tustin"), u_min=-6.0, u_max=6.0)
 out = tempfile.mkdtemp(prefix="dobadrc_c_")
 note = f"{c!r}\nsample time Ts = 0.005 s, discretisation tustin, {py.system.nstates} states"

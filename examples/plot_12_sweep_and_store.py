@@ -32,7 +32,7 @@ ch = Channel(
 )  # fmt: skip
 sc = Scenario(plant, [ch], [StepDisturbance(input=1, amplitude=1e-3, time=4.0)], t_final=6.0)
 points = grid_points(
-    ["roeso_adrc", "dob_adrc"], np.linspace(0.5, 2.0, 7), {"J": [0.008, 0.01, 0.012]}, plant
+    ["roeso_adrc", "dob_adrc"], np.linspace(0.5, 2.0, 7), {"J": [0.008, 0.01, 0.012]}, plant=plant
 )
 path = os.path.join(tempfile.mkdtemp(), "study.sqlite")
 for attempt in ("first", "second"):

@@ -203,73 +203,20 @@ POSITIONAL_BY_CONTRACT = {
 }  # fmt: skip
 
 
-#: not yet keyword-only: the public functions that took more than three positional parameters
-#: when this test was written.  Converting them touches about 120 call sites (also inside
-#: doctests, starred calls and code run in subprocesses by the tests), so it is done one
-#: function at a time; this list may only shrink, and no new function may join it
-NOT_YET_KEYWORD_ONLY = {
-    "dobadrc.crane_plant",
-    "dobadrc.dc_motor",
-    "dobadrc.design_from_bandwidths",
-    "dobadrc.design_from_paper",
-    "dobadrc.DiscreteController.step",
-    "dobadrc.grid_points",
-    "dobadrc.monte_carlo_points",
-    "dobadrc.pendulum",
-    "dobadrc.simulate",
-    "dobadrc.tuning_from_bandwidth",
-    "dobadrc.two_mass",
-    "dobadrc.analysis.FrequencyResponse.plot",
-    "dobadrc.analysis.disturbance_sensitivities",
-    "dobadrc.analysis.fig2",
-    "dobadrc.analysis.max_stable_sample_time",
-    "dobadrc.analysis.noise.noise_figure",
-    "dobadrc.analysis.noise.rms_input",
-    "dobadrc.analysis.sampled.sampled_e_xi",
-    "dobadrc.app.server.serve",
-    "dobadrc.codegen.CController.step",
-    "dobadrc.codegen.c_source",
-    "dobadrc.codegen.compare_pil",
-    "dobadrc.codegen.export_c",
-    "dobadrc.codegen.float_error_bound",
-    "dobadrc.codegen.load_c_controller",
-    "dobadrc.codegen.simulate_pil",
-    "dobadrc.design.compose_dob_adrc",
-    "dobadrc.design.direct_design",
-    "dobadrc.design.discretize",
-    "dobadrc.design.discretize_controller",
-    "dobadrc.design.make_controller",
-    "dobadrc.experiments.crane.simulate_crane",
-    "dobadrc.experiments.crane.reproduce.reproduce",
-    "dobadrc.experiments.crane.sampled_study.instability_onset",
-    "dobadrc.experiments.crane.sampled_study.sampled_study",
-    "dobadrc.loop.budget.check_run",
-    "dobadrc.loop.rhs.sc_reference",
-    "dobadrc.loop.stability.holding_rest",
-    "dobadrc.plants.crane.rest_pose",
-    "dobadrc.plants.crane.drawing.draw_crane",
-    "dobadrc.plants.crane.drawing.plot_poses",
-    "dobadrc.plants.lti.lti_plant",
-    "dobadrc.simulation.run_batch",
-    "dobadrc.simulation.reference_engine.run_reference",
-    "dobadrc.store.open_store",
-    "dobadrc.studies.robust.robust_set",
-    "dobadrc.studies.robust.scale_interval",
-    "dobadrc.studies.tune.tuned_config",
-}
-
-
 def test_public_functions_take_at_most_three_positional_parameters():
+    # the walk itself is checked on a known function: simulate's tolerances are keyword-only
+    from dobadrc import simulate
+
+    assert inspect.signature(simulate).parameters["rtol"].kind is inspect.Parameter.KEYWORD_ONLY
     positional = (inspect.Parameter.POSITIONAL_ONLY, inspect.Parameter.POSITIONAL_OR_KEYWORD)
     wrong = []
     for qual, fn in _public_functions():
         params = [p for p in inspect.signature(fn).parameters.values() if p.kind in positional]
         if params and params[0].name in ("self", "cls"):
             params = params[1:]
-        if len(params) > 3 and qual not in POSITIONAL_BY_CONTRACT | NOT_YET_KEYWORD_ONLY:
+        if len(params) > 3 and qual not in POSITIONAL_BY_CONTRACT:
             wrong.append(f"{qual}({', '.join(p.name for p in params)})")
     assert wrong == [], "\n".join(wrong)
-    assert "dobadrc.run_sweep" not in NOT_YET_KEYWORD_ONLY  # the ratchet has moved once
 
 
 @pytest.mark.parametrize("name", ["dobadrc.simulation", "dobadrc.loop", "dobadrc.studies"])
@@ -277,3 +224,19 @@ def test_the_split_packages_say_what_they_hold(name):
     # each of the packages the loop model, the engine and the studies live in documents itself
     doc = importlib.import_module(name).__doc__ or ""
     assert len(doc.split()) >= 15, doc
+
+
+def test_scheme_and_discretisation_names_are_written_once():
+    # dobadrc/_vocabulary.py spells the tuples out; the library and the CLI read them there
+    for literal in ('("zoh", "tustin", "euler", "direct")',
+                    '("roeso_adrc", "dob_adrc", "leso_adrc", "pid")'):  # fmt: skip
+        where = [p.name for p, _ in MODULES.values() if literal in p.read_text()]
+        assert where == ["_vocabulary.py"], (literal, where)
+    from dobadrc import _vocabulary
+    from dobadrc.cli.main import build_parser
+    from dobadrc.design import SCHEMES
+
+    assert tuple(SCHEMES) == _vocabulary.SCHEMES
+    robust = build_parser()._subparsers._group_actions[0].choices["robust"]
+    (disc,) = [a for a in robust._actions if a.dest == "discretization"]
+    assert tuple(disc.choices) == _vocabulary.DISCRETIZATIONS

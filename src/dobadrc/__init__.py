@@ -2,7 +2,7 @@
 
 The flat public API (harold / python-control style)::
 
-    from dobadrc import Plant, Channel, Scenario, DOBADRC, tuning_from_bandwidth, simulate
+    from dobadrc import Plant, Channel, Scenario, DOBADRC, tuning_from_paper, simulate
 
 The schemes: :class:`ROESOADRC` (paper eq 3, 7, 10), :class:`DOBADRC` (eq 13-15, Fig. 1),
 their disturbance observer :class:`DisturbanceObserver` (eq 11-12), and the baselines
@@ -62,7 +62,7 @@ _WHERE = {
     "SweepPoint": ".studies",
     "TabulatedDisturbance": ".disturbances",
     "Tuning": ".design",
-    "tuning_from_bandwidth": ".design",
+    "tuning_from_paper": ".design",
     "two_mass": ".plants",
 }
 

@@ -17,8 +17,17 @@ import shutil
 import stat
 import tempfile
 
-__all__ = ["atomic_write", "check_target", "inputs", "protect", "remove_leftovers",
-           "temp_prefix"]  # fmt: skip
+__all__ = [
+    "atomic_write",
+    "check_target",
+    "csv_text",
+    "inputs",
+    "protect",
+    "remove_leftovers",
+    "save_figure",
+    "temp_prefix",
+    "write_text",
+]  # fmt: skip
 
 #: the start of the name of every temporary file or folder dobadrc makes
 MARK = ".dobadrc-"
@@ -145,3 +154,44 @@ def atomic_write(path: str, write) -> None:
     finally:
         if os.path.exists(tmp):
             os.remove(tmp)
+
+
+def csv_text(columns, rows) -> str:
+    """CSV text from column names and rows of numbers/strings (``dobadrc._csv``; NaN as an
+    empty cell: a value that does not exist, such as a sampled response above Nyquist)."""
+    from . import _csv
+
+    return _csv.table(columns, rows, nan="")
+
+
+def _atomic_write(path: str, write) -> None:
+    """:func:`atomic_write`, with a directory or an unwritable folder refused in one line
+    (``ValueError``)."""
+    import os
+
+    if os.path.isdir(path):
+        raise ValueError(f"{path} is a directory; give a file name (e.g. {path}/out.png)")
+    try:
+        atomic_write(path, write)
+    except OSError as exc:
+        raise ValueError(f"cannot write {path}: {exc.strerror}") from None
+
+
+def write_text(path: str, text: str) -> None:
+    """Write a text file atomically (see :func:`_atomic_write`)."""
+
+    def write(tmp):
+        with open(tmp, "w") as fh:
+            fh.write(text)
+
+    _atomic_write(path, write)
+
+
+def save_figure(fig, path: str) -> None:
+    """Save a figure as PNG to exactly ``path`` (no extension appended), atomically."""
+    import matplotlib.pyplot as plt
+
+    try:
+        _atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=120, format="png"))
+    finally:
+        plt.close(fig)

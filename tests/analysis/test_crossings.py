@@ -73,7 +73,7 @@ def _excess(A, B, C, dt, k):
 @pytest.mark.parametrize("case", DESIGNS, ids=lambda c: f"{c[0]}-n{c[1]}-{c[7] or 'cont'}")
 def test_interval_and_margins_agree_with_an_eigenvalue_scan(case):
     scheme, n, wn, zeta, eps, beta, eps_on, method, ts = case
-    c = design_from_paper(scheme, n, beta, wn, zeta, eps, eps_on)
+    c = design_from_paper(scheme, n, beta, wn=wn, zeta=zeta, eps=eps, eps_on=eps_on)
     if method == "direct" and scheme == "pid":
         pytest.skip("the direct z-domain design exists for the observer-based schemes only")
     disc = None if method is None else discretize_controller(c, ts, method)
@@ -104,7 +104,7 @@ def test_the_cpu_dependent_crossing_of_the_kronecker_pencil_is_kept():
     # dobadrc robust --order 4 --wn 12 --zeta 1.5 --eps 0.3 --eps-on observer --scheme
     # dob_adrc --beta 2: the pencil's crossing lay 1.03e-6 from the true one on an AVX2 CPU,
     # and the end was dropped; the loop is unstable at beta scale 1.76 (abscissa +0.056)
-    c = design_from_paper("dob_adrc", 4, 2.0, 12.0, 1.5, 0.3, "observer")
+    c = design_from_paper("dob_adrc", 4, 2.0, wn=12.0, zeta=1.5, eps=0.3, eps_on="observer")
     A, B, C, dt = _loop_matrices(c, None, None)
     r = beta_interval(c)
     m = loop_margins(loop_gain(c))
@@ -131,7 +131,7 @@ def test_sampled_margin_at_the_nyquist_frequency(num, den, upper):
 def test_the_sampled_roeso_loop_reports_its_upper_margin():
     # dobadrc robust --scheme roeso_adrc --order 1 --beta 1 --wn 1 --zeta 1 --eps 0.2
     # --sample-time 0.01 --discretization tustin said 'upper none'; its crossing is at z = -1
-    c = design_from_paper("roeso_adrc", 1, 1.0, 1.0, 1.0, 0.2)
+    c = design_from_paper("roeso_adrc", 1, 1.0, wn=1.0, zeta=1.0, eps=0.2)
     disc = discretize_controller(c, 0.01, "tustin")
     A, B, C, dt = _loop_matrices(c, "tustin", 0.01)
     m = loop_margins(loop_gain(c, disc))
@@ -168,12 +168,12 @@ out = []
 for scheme, n, wn, zeta, eps, method in [("dob_adrc", 4, 12.0, 1.5, 0.3, None),
         ("dob_adrc", 5, 1.0, 1.0, 0.2, None), ("leso_adrc", 3, 2.0, 0.8, 0.25, "zoh"),
         ("roeso_adrc", 1, 1.0, 1.0, 0.2, "tustin"), ("dob_adrc", 3, 3.0, 1.2, 0.3, "euler")]:
-    c = design_from_paper(scheme, n, 2.0, wn, zeta, eps)
+    c = design_from_paper(scheme, n, 2.0, wn=wn, zeta=zeta, eps=eps)
     d = None if method is None else discretize_controller(c, 0.02 * eps / wn, method)
     m = loop_margins(loop_gain(c, d))
     out.append([m.gain_margin_lower, m.gain_margin_upper, beta_interval(c, d)["beta_scale_max"]])
 from dobadrc.analysis import max_stable_sample_time
-c = design_from_paper("dob_adrc", 4, 2.0, 12.0, 1.5, 0.3)
+c = design_from_paper("dob_adrc", 4, 2.0, wn=12.0, zeta=1.5, eps=0.3)
 out.append([max_stable_sample_time(c, "zoh")["max_stable_sample_time"]])  # 2.37926e-3 s
 print(json.dumps(out))
 """
@@ -220,7 +220,7 @@ def test_verdicts_do_not_depend_on_the_blas(env):
 def test_disk_margin_guarantees_against_python_control(scheme, n, method):
     # python-control's disk_margins (skew 0) returns the disk margin alpha, the gain range
     # and the phase it guarantees on its grid: our refined peak can only be tighter
-    c = design_from_paper(scheme, n, 2.0, 1.0, 1.0, 0.2)
+    c = design_from_paper(scheme, n, 2.0, wn=1.0, zeta=1.0, eps=0.2)
     Ts = 0.02
     disc = None if method is None else discretize_controller(c, Ts, method)
     L = loop_gain(c, disc)

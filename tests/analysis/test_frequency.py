@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 
 from dobadrc.analysis import disturbance_sensitivities, fig2, frequency_grid
-from dobadrc.design import tuning_from_bandwidth
+from dobadrc.design import tuning_from_paper
 
 
 def test_sensitivity_identities_and_limits():
-    t = tuning_from_bandwidth(4, 1.0, 1.0, 0.2)
+    t = tuning_from_paper(4, 1.0, 1.0, eps=0.2)
     w = frequency_grid(1e-3, 1e3, 300)
     fr = disturbance_sensitivities(4, t, w)
     L = fr.responses["L"]
@@ -31,13 +31,13 @@ def test_sensitivity_identities_and_limits():
 
 
 def test_dob_loop_rejects_better_at_low_frequency():
-    t = tuning_from_bandwidth(4, 1.0, 1.0, 0.2)
+    t = tuning_from_paper(4, 1.0, 1.0, eps=0.2)
     fr = disturbance_sensitivities(4, t, np.array([1e-2, 1e-1]))
     assert np.all(fr.magnitude_db("e_xi_dobadrc") < fr.magnitude_db("e_xi_roeso") - 10)
 
 
 def test_plot_and_fig2_render():
-    t = tuning_from_bandwidth(4, 1.0, 1.0, 0.2)
+    t = tuning_from_paper(4, 1.0, 1.0, eps=0.2)
     fr = disturbance_sensitivities(4, t, frequency_grid(1e-2, 1e2, 50))
     fig = fr.plot(phase=True)
     assert len(fig.axes) == 2 and len(fig.axes[0].lines) == 6
@@ -50,7 +50,7 @@ def test_plot_and_fig2_render():
 
 
 def test_bode_figure_keeps_its_x_label_inside():
-    t = tuning_from_bandwidth(2, 1.0, 1.0, 0.2)
+    t = tuning_from_paper(2, 1.0, 1.0, eps=0.2)
     fig = disturbance_sensitivities(2, t, frequency_grid(1e-2, 1e2, 20)).plot()
     fig.canvas.draw()
     box = fig.axes[0].xaxis.label.get_window_extent()

@@ -33,7 +33,7 @@ CASES += [("leso_adrc", 2), ("leso_adrc", 3), ("pid", 2)]
 
 @pytest.mark.parametrize(("scheme", "n"), CASES)
 def test_continuous_margins_agree_with_python_control(scheme, n):
-    c = design_from_paper(scheme, n, 2.0, 1.0, 1.0, 0.2)
+    c = design_from_paper(scheme, n, 2.0, wn=1.0, zeta=1.0, eps=0.2)
     L = loop_gain(c)
     m = loop_margins(L)
     gm, pm, wgc = _pc(L)
@@ -67,7 +67,7 @@ def _sampled_poles(c, beta, Ts, method, k):
 
 @pytest.mark.parametrize(("scheme", "n"), [("roeso_adrc", 2), ("dob_adrc", 4), ("dob_adrc", 5)])
 def test_sampled_gain_margins_are_where_the_sampled_loop_turns_unstable(scheme, n):
-    c = design_from_paper(scheme, n, 2.0, 1.0, 1.0, 0.2)
+    c = design_from_paper(scheme, n, 2.0, wn=1.0, zeta=1.0, eps=0.2)
     Ts = 0.01
     m = loop_margins(loop_gain(c, discretize_controller(c, Ts, "tustin")))
     assert np.max(np.abs(_sampled_poles(c, 2.0, Ts, "tustin", 1.0))) < 1
@@ -82,7 +82,7 @@ def test_sampled_gain_margins_are_where_the_sampled_loop_turns_unstable(scheme, 
 
 def _chain_loop_abscissa(scheme, n, eps_on, scale, beta=2.0):
     """Largest real part of the loop: plant beta/s^n, controller designed with scale*beta."""
-    c = design_from_paper(scheme, n, scale * beta, 1.0, 1.0, 0.2, eps_on)
+    c = design_from_paper(scheme, n, scale * beta, wn=1.0, zeta=1.0, eps=0.2, eps_on=eps_on)
     H = c.system().close_loop("u", "u_applied").to_control()[0, 0]  # u = H e
     P = control.ss(control.tf([beta], [1.0] + [0.0] * n))
     return float(np.max(control.poles(control.feedback(P * H, 1, sign=+1)).real))
@@ -92,7 +92,7 @@ def _chain_loop_abscissa(scheme, n, eps_on, scale, beta=2.0):
 @pytest.mark.parametrize("n", [1, 2, 3, 4, 5])
 @pytest.mark.parametrize("scheme", ["roeso_adrc", "dob_adrc"])
 def test_beta_interval_ends_are_where_the_eigenvalues_cross(scheme, n, eps_on):
-    c = design_from_paper(scheme, n, 2.0, 1.0, 1.0, 0.2, eps_on)
+    c = design_from_paper(scheme, n, 2.0, wn=1.0, zeta=1.0, eps=0.2, eps_on=eps_on)
     r = beta_interval(c)
     assert _chain_loop_abscissa(scheme, n, eps_on, 1.0) < 0
     for end, inward in (("beta_scale_min", 1 + 1e-6), ("beta_scale_max", 1 - 1e-6)):
@@ -123,7 +123,7 @@ def test_robust_command_json_contract_and_values(capsys):
                 "delay_margin_s", "gain_margin_lower", "gain_margin_upper"):  # fmt: skip
         assert key in d
     # independent: python-control's margins of the loop and the eigenvalue crossings
-    c = design_from_paper("dob_adrc", 4, 2.0, 1.0, 1.0, 0.2)
+    c = design_from_paper("dob_adrc", 4, 2.0, wn=1.0, zeta=1.0, eps=0.2)
     gm, pm, wgc = _pc(loop_gain(c))
     assert d["phase_margin_deg"] == pytest.approx(min(pm), rel=1e-7)
     assert d["gain_margin_lower"] == pytest.approx(max(g for g in gm if g < 1), rel=1e-7)

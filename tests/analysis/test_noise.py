@@ -26,7 +26,7 @@ def _pc_loop(c, Ts=None, method="tustin"):
 
 @pytest.mark.parametrize(("scheme", "n"), [("roeso_adrc", 2), ("dob_adrc", 2), ("dob_adrc", 4)])
 def test_high_frequency_gain_is_the_controllers_direct_term(scheme, n):
-    c = design_from_paper(scheme, n, 2.0, 1.0, 1.0, 0.2)
+    c = design_from_paper(scheme, n, 2.0, wn=1.0, zeta=1.0, eps=0.2)
     nt = noise_transfers(c)
     ref = abs(_pc_loop(c)(1j * 1e8))
     assert nt.high_frequency_gain() == pytest.approx(ref, rel=1e-6)
@@ -38,7 +38,7 @@ def test_high_frequency_gain_is_the_controllers_direct_term(scheme, n):
 
 @pytest.mark.parametrize(("scheme", "n", "Ts"), [("roeso_adrc", 2, 0.01), ("dob_adrc", 4, 0.01)])
 def test_h2_noise_gain_matches_a_long_noisy_simulation(scheme, n, Ts):
-    c = design_from_paper(scheme, n, 2.0, 1.0, 1.0, 0.2)
+    c = design_from_paper(scheme, n, 2.0, wn=1.0, zeta=1.0, eps=0.2)
     d = discretize_controller(c, Ts, "tustin")
     sigma = 0.003
     rms = rms_input(c, sigma, d)
@@ -63,7 +63,7 @@ def test_robust_noise_flags(tmp_path, capsys):
     import json
 
     d = json.loads(capsys.readouterr().out)
-    c = design_from_paper("roeso_adrc", 2, 2.0, 1.0, 1.0, 0.2)
+    c = design_from_paper("roeso_adrc", 2, 2.0, wn=1.0, zeta=1.0, eps=0.2)
     ref = rms_input(c, 0.01, discretize_controller(c, 0.01, "tustin"))
     assert d["rms_input"] == pytest.approx(ref, rel=1e-12)
     # C(inf) = lambda_1 gamma_1 + lambda_0 + gamma_0 = 10 * 2 + 25 + 1 = 46 (the s -> inf limit

@@ -10,7 +10,7 @@ import sympy as sp
 
 from dobadrc.cli import main
 from dobadrc.cli.analysis import BODE_COLUMNS
-from dobadrc.design import tuning_from_bandwidth
+from dobadrc.design import tuning_from_paper
 from tests.design.test_sympy_derivation import sympy_roeso_C
 
 
@@ -53,7 +53,7 @@ def test_csv_columns_and_values(tmp_path):
     # + w^2)^2, w = wn / eps = 5 (SPEC eq 16-17); e/xi = 1/(s^4 + C(s)) with C(s) from the
     # sympy derivation of eq 3 and 7 (tests/design/test_sympy_derivation.py), and
     # e/xi_DOB = (1 - L) e/xi (eq 15)
-    t = tuning_from_bandwidth(4, 1, 1, 0.2)
+    t = tuning_from_paper(4, 1, 1, eps=0.2)
     C_sym, s_sym = sympy_roeso_C(4, [sp.nsimplify(v) for v in t.lambdas],
                                  [sp.nsimplify(v) for v in t.gammas])  # fmt: skip
     C = sp.lambdify(s_sym, C_sym, "numpy")

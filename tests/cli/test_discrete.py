@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from dobadrc.cli import main
-from dobadrc.design import make_controller, tuning_from_bandwidth
+from dobadrc.design import make_controller, tuning_from_paper
 
 
 def test_discrete_max_stable_ts_json(capsys):
@@ -40,7 +40,7 @@ def test_discrete_max_stable_ts_json(capsys):
     # s -> (z - 1)/Ts in C(s) (realisation-free), the plant 1/s^4 is held by python-control's
     # ZOH c2d, and the loop 1 + P_d C_d is closed by control.feedback; its poles must cross the
     # unit circle at the reported Ts (bisection tolerance 1e-6 relative)
-    c = make_controller("dob_adrc", 4, 1.0, tuning_from_bandwidth(4, 12, 1.5, 0.3))
+    c = make_controller("dob_adrc", 4, 1.0, tuning=tuning_from_paper(4, 12, 1.5, eps=0.3))
     num, den = c.C().num, c.C().den  # beta u / e as polynomials in s
     ts = out["max_stable_sample_time"]
 

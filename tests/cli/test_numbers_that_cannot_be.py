@@ -103,9 +103,9 @@ def test_an_ise_is_never_negative_and_right_at_the_loosest_tolerance(tmp_path):
     cfg = tmp_path / "c.toml"
     cfg.write_text(PENDULUM)
     sc = load_config(str(cfg))
-    ref = simulate(sc, "fast", False, 1e-12, 1e-14).ISE("th")
+    ref = simulate(sc, "fast", False, rtol=1e-12, atol=1e-14).ISE("th")
     for engine in ("fast", "reference"):
-        loose = simulate(sc, engine, False, 1e-3, 1e-3).ISE("th")
+        loose = simulate(sc, engine, False, rtol=1e-3, atol=1e-3).ISE("th")
         assert loose >= 0.0 and loose == pytest.approx(ref, rel=0.05)
 
 

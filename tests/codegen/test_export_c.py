@@ -41,7 +41,7 @@ LIMITS = {
 
 
 def _controller(scheme, n, disc, **lim):
-    c = design_from_paper(scheme, n, 2.0, 4.0, 1.0, 0.3, "observer")
+    c = design_from_paper(scheme, n, 2.0, wn=4.0, zeta=1.0, eps=0.3, eps_on="observer")
     return DiscreteController(discretize_controller(c, 0.005, disc), **lim)
 
 
@@ -78,7 +78,7 @@ def test_run_is_a_loop_of_step():
 def test_double_c_equals_python(tmp_path, scheme, n, disc, limits):
     E = _errors(zlib.crc32(f"{scheme}{n}{disc}".encode()))
     dc, free = _limited(scheme, n, disc, limits, E)
-    _, src = export_c(dc, str(tmp_path), "ctrl", "test")
+    _, src = export_c(dc, str(tmp_path), "ctrl", comment="test")
     cc = load_c_controller(src, "ctrl", dc.system.nstates)
     py = dc.run(E)
     c, applied = np.array([(cc.step(e), cc.u_prev) for e in E]).T
@@ -92,10 +92,10 @@ def test_double_c_equals_python(tmp_path, scheme, n, disc, limits):
 @pytest.mark.parametrize("scheme,n,disc", CASES)
 def test_float_c_within_the_documented_bound(tmp_path, scheme, n, disc):
     dc = _controller(scheme, n, disc)
-    h, src = export_c(dc, str(tmp_path), "ctrl", "test", real="float")
+    h, src = export_c(dc, str(tmp_path), "ctrl", comment="test", real="float")
     bound = float_error_bound(dc)
     assert f"{bound:.3g} max|e|" in open(h).read()  # the header documents it
-    cc = load_c_controller(src, "ctrl", dc.system.nstates, "float")
+    cc = load_c_controller(src, "ctrl", dc.system.nstates, real="float")
     E = _errors(7 + n, scale=1.0)  # another sequence than the bound's own
     err = np.max(np.abs(np.array([cc.step(e) for e in E]) - dc.run(E))) / np.max(np.abs(E))
     assert err <= bound
@@ -106,7 +106,7 @@ def test_step_applied_corrects_the_state_as_if_the_observers_read_it(tmp_path):
     # reference: the observer update is linear in the input it read, so x_k + Gam_u (m - u)
     # is the state after reading the measured m instead of u
     dc = _controller("dob_adrc", 2, "zoh", u_min=-1.0, u_max=1.0)
-    _, src = export_c(dc, str(tmp_path), "ctrl", "")
+    _, src = export_c(dc, str(tmp_path), "ctrl", comment="")
     cc = load_c_controller(src, "ctrl", dc.system.nstates)
     rng = np.random.default_rng(3)
     gu = dc.system.Gamma[:, 1]
@@ -121,7 +121,7 @@ def test_step_applied_corrects_the_state_as_if_the_observers_read_it(tmp_path):
 @pytest.mark.parametrize("scheme", ["roeso_adrc", "dob_adrc", "leso_adrc", "pid"])
 def test_operating_point_is_bumpless(tmp_path, scheme):
     dc = _controller(scheme, 2, "tustin")
-    _, src = export_c(dc, str(tmp_path), "ctrl", "")
+    _, src = export_c(dc, str(tmp_path), "ctrl", comment="")
     cc = load_c_controller(src, "ctrl", dc.system.nstates)
     e0, u0 = 0.0, 0.7  # at rest on target with a steady input (e.g. gravity)
     dc.bumpless(e0, u0)
@@ -137,7 +137,7 @@ def test_generated_code_is_clean_under_sanitizers(tmp_path):
     computes."""
     E = _errors(11, scale=0.5)
     dc, _ = _limited("dob_adrc", 3, "tustin", "magnitude+rate", E)
-    _, src = export_c(dc, str(tmp_path), "ctrl", "")
+    _, src = export_c(dc, str(tmp_path), "ctrl", comment="")
     (tmp_path / "main.c").write_text(
         '#include <stdio.h>\n#include "ctrl.h"\n'
         "int main(void) {\n  ctrl_state s; double e;\n  ctrl_init(&s);\n"

@@ -97,7 +97,7 @@ for mode in ("voltage", "force"):
         }
         for r in rows
     ]
-pts = monte_carlo_points(SCHEMES, [1.0], 8, 3, 0.1)
+pts = monte_carlo_points(SCHEMES, [1.0], 8, seed=3, spread=0.1)
 rows = run_sweep(Scenario(), pts, progress=False)
 out["monte_carlo_seed3_n8"] = [
     {

@@ -18,7 +18,7 @@ from dobadrc.design import (
     DisturbanceObserver,
     Tuning,
     make_controller,
-    tuning_from_bandwidth,
+    tuning_from_paper,
 )
 
 from .strategies import tunings
@@ -82,7 +82,7 @@ def test_state_space_controller_equals_classical_C(data, n, beta):
 def test_estimates_of_states_on_chain():
     # e_k^/xi = (s^(k-1) e - e~_k)/xi; the state error e~_2 / xi = s / p_o (eq 6, first line)
     n, beta = 4, 3.0
-    t = tuning_from_bandwidth(n, 1.0, 1.0, 0.3)
+    t = tuning_from_paper(n, 1.0, 1.0, eps=0.3)
     c = ROESOADRC(n, beta, t)
     loop = nominal_loop(c)
     H = loop.frequency_response(OMEGA)[:, :, 0]
@@ -95,9 +95,9 @@ def test_estimates_of_states_on_chain():
 def test_C_structure_eq10_integral_action():
     # eq 10: denominator s (s^(n-1) + ...): a pole at 0, numerator of degree n
     for n in (1, 2, 3, 4, 5):
-        c = ROESOADRC(n, 1.0, tuning_from_bandwidth(n, 2.0, 0.8, 0.2)).C()
+        c = ROESOADRC(n, 1.0, tuning_from_paper(n, 2.0, 0.8, eps=0.2)).C()
         assert c.den[-1] == 0.0 and c.den.size == n + 1 and c.num.size == n + 1
-        d = DOBADRC(n, 1.0, tuning_from_bandwidth(n, 2.0, 0.8, 0.2)).C()
+        d = DOBADRC(n, 1.0, tuning_from_paper(n, 2.0, 0.8, eps=0.2)).C()
         # DOB+ADRC: double integrator, biproper, order 2n
         assert d.den.size == 2 * n + 1 and d.num.size == 2 * n + 1
         np.testing.assert_allclose(d.den[-2:], 0.0, atol=1e-12 * np.max(np.abs(d.den)))
@@ -106,7 +106,7 @@ def test_C_structure_eq10_integral_action():
 def test_dob_wiring_pitfall_step_disturbance():
     # SPEC section 1: inner observer fed u instead of v loses constant-disturbance rejection.
     n, beta = 2, 1.5
-    t = tuning_from_bandwidth(n, 1.0, 1.0, 0.3)
+    t = tuning_from_paper(n, 1.0, 1.0, eps=0.3)
     t_end = 60.0
     T = np.linspace(0, t_end, 6001)
     finals = {}
@@ -121,8 +121,8 @@ def test_dob_wiring_pitfall_step_disturbance():
 
 
 def test_roeso_depends_only_on_product_dob_does_not():
-    a = tuning_from_bandwidth(4, 1.0, 1.0, 0.2, "observer")
-    b = tuning_from_bandwidth(4, 1.0, 1.0, 0.2, "controller")
+    a = tuning_from_paper(4, 1.0, 1.0, eps=0.2, eps_on="observer")
+    b = tuning_from_paper(4, 1.0, 1.0, eps=0.2, eps_on="controller")
     s = 1j * OMEGA
     assert rel_err(ROESOADRC(4, 2.0, a).C()(s), ROESOADRC(4, 2.0, b).C()(s)) < 1e-12
     sa = ROESOADRC(4, 2.0, a).system().close_loop("u", "u_applied").frequency_response(OMEGA)
@@ -133,7 +133,7 @@ def test_roeso_depends_only_on_product_dob_does_not():
 
 
 def test_python_control_export_same_response():
-    t = tuning_from_bandwidth(3, 1.5, 0.9, 0.25)
+    t = tuning_from_paper(3, 1.5, 0.9, eps=0.25)
     s = 1j * OMEGA
     for ctrl in (ROESOADRC(3, 2.0, t), DOBADRC(3, 2.0, t), DisturbanceObserver(3, 2.0, t)):
         lin = ctrl.system()
@@ -158,7 +158,7 @@ def test_python_control_export_same_response():
 def test_do_is_the_filter_L_times_inverse_plant():
     # eq 11: z = L(s) (s^n e - beta u); check both input channels of the realisation
     n, beta = 3, 2.5
-    t = tuning_from_bandwidth(n, 1.0, 1.0, 0.4)
+    t = tuning_from_paper(n, 1.0, 1.0, eps=0.4)
     do = DisturbanceObserver(n, beta, t).system()
     H = do.frequency_response(OMEGA)
     s = 1j * OMEGA
@@ -172,7 +172,7 @@ def test_do_is_the_filter_L_times_inverse_plant():
 def test_no_feedthrough_from_u_applied():
     # the observers read u_applied but the command does not depend on it instantaneously,
     # so the u_applied = u loop is never algebraic
-    t = tuning_from_bandwidth(4, 1.0, 1.0, 0.3)
+    t = tuning_from_paper(4, 1.0, 1.0, eps=0.3)
     for ctrl in (ROESOADRC(4, 2.0, t), DOBADRC(4, 2.0, t)):
         sys = ctrl.system()
         assert sys.D[sys.index("u"), 1] == 0.0
@@ -180,7 +180,7 @@ def test_no_feedthrough_from_u_applied():
 
 @pytest.mark.parametrize("beta", [0.0, float("nan"), float("inf")])
 def test_bad_beta(beta):
-    t = tuning_from_bandwidth(2, 1.0, 1.0, 0.3)
+    t = tuning_from_paper(2, 1.0, 1.0, eps=0.3)
     with pytest.raises(ValueError, match="beta must be"):
         ROESOADRC(2, beta, t)
     with pytest.raises(ValueError, match="beta must be"):
@@ -188,23 +188,23 @@ def test_bad_beta(beta):
 
 
 def test_order_mismatch_and_bad_scheme():
-    t = tuning_from_bandwidth(2, 1.0, 1.0, 0.3)
+    t = tuning_from_paper(2, 1.0, 1.0, eps=0.3)
     with pytest.raises(ValueError, match="tuning has order 2"):
         ROESOADRC(3, 1.0, t)
     with pytest.raises(ValueError, match="scheme must be one of"):
-        make_controller("lqr", 2, 1.0, t)
+        make_controller("lqr", 2, 1.0, tuning=t)
     with pytest.raises(ValueError, match="inner_observer_input"):
         DOBADRC(2, 1.0, t, inner_observer_input="x")
     with pytest.raises(ValueError, match="tuning must be"):
         ROESOADRC(2, 1.0, "tuning")  # type: ignore[arg-type]
-    assert isinstance(make_controller("dob_adrc", 2, 1.0, t), DOBADRC)
+    assert isinstance(make_controller("dob_adrc", 2, 1.0, tuning=t), DOBADRC)
     assert Tuning(t.p_o, t.p_c).n == 2
 
 
 def test_named_transfer_and_estimate_sensitivities():
     # LinearSystem.transfer (ss2tf) against the frequency response of the same realisation,
     # and z/xi of every design on the nominal loop against its z_xi() formula (eq 12)
-    t = tuning_from_bandwidth(2, 1.0, 1.0, 0.4)
+    t = tuning_from_paper(2, 1.0, 1.0, eps=0.4)
     s = 1j * OMEGA
     for ctrl, zname in ((ROESOADRC(2, 2.0, t), "z"), (DOBADRC(2, 2.0, t), "z_do")):
         loop = nominal_loop(ctrl)

@@ -16,7 +16,7 @@ from dobadrc.design import (
     discretize,
     discretize_controller,
     polynomial_from_poles,
-    tuning_from_bandwidth,
+    tuning_from_paper,
 )
 from dobadrc.design.discrete.controller import solve_limited
 
@@ -52,7 +52,7 @@ def test_chain_zoh_is_matrix_exponential():
 @pytest.mark.parametrize("Ts", [1e-4, 0.01, 0.2, 1.0])
 def test_direct_design_poles_are_exactly_mapped(scheme, n, tun, Ts):
     beta = 3.0
-    d = direct_design(scheme, n, beta, tun, Ts)
+    d = direct_design(scheme, n, beta, tuning=tun, Ts=Ts)
     A = sampled_loop(d, n, beta)[0]
     s_roots = np.concatenate(
         [np.roots(tun.p_o), np.roots(tun.p_c)]
@@ -91,7 +91,7 @@ def test_emulated_poles_approach_mapped_poles(method, cls):
 @pytest.mark.parametrize("method", ["zoh", "tustin", "euler"])
 def test_stability_limit_independent_check(scheme, method):
     c = (ROESOADRC if scheme == "roeso_adrc" else DOBADRC)(
-        4, 80.0, tuning_from_bandwidth(4, 12, 1.5, 0.3)
+        4, 80.0, tuning_from_paper(4, 12, 1.5, eps=0.3)
     )
     r = max_stable_sample_time(c, method)
     ts = r["max_stable_sample_time"]
@@ -127,7 +127,7 @@ def test_no_limit_is_claimed_where_the_discretisation_cannot_be_evaluated():
     # singular and the discretisation refuses; the loop is stable on every Ts evaluated
     from dobadrc.design import design_from_paper
 
-    c = design_from_paper("leso_adrc", 5, 1.0, 12.0, 1.0, 0.1)
+    c = design_from_paper("leso_adrc", 5, 1.0, wn=12.0, zeta=1.0, eps=0.1)
     r = max_stable_sample_time(c, "tustin")
     assert r["max_stable_sample_time"] is None
     assert "cannot be evaluated" in r["evaluation_error"]
@@ -140,7 +140,7 @@ def test_no_limit_is_claimed_where_the_discretisation_cannot_be_evaluated():
 
 
 def test_direct_design_has_no_limit():
-    c = DOBADRC(4, 80.0, tuning_from_bandwidth(4, 12, 1.5, 0.3))
+    c = DOBADRC(4, 80.0, tuning_from_paper(4, 12, 1.5, eps=0.3))
     assert max_stable_sample_time(c, "direct")["max_stable_sample_time"] == np.inf
 
 
@@ -275,7 +275,7 @@ def test_max_stable_ts_agrees_with_a_high_precision_scan(scheme, wn, eps):
     # issue 10: at eps = 1e-4 the search used to claim 2.5e-9 s (rounding of |eig| near 1)
     from dobadrc.design import design_from_paper
 
-    c = design_from_paper(scheme, 2, 1.0, wn, 1.0, eps)
+    c = design_from_paper(scheme, 2, 1.0, wn=wn, zeta=1.0, eps=eps)
     r = max_stable_sample_time(c, "tustin")
     ts = r["max_stable_sample_time"]
     assert ts > 1e3 * r["scan"][0]  # not a glitch at the bottom of the scan

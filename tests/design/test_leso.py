@@ -131,7 +131,7 @@ def test_direct_design_poles_are_exp_s_ts(n, Ts):
     t = LESOTuning.from_poles(
         polynomial_from_poles_list(n, -1.0), polynomial_from_poles_list(n + 1, -5.0)
     )
-    d = direct_design("leso_adrc", n, 2.5, t, Ts)
+    d = direct_design("leso_adrc", n, 2.5, tuning=t, Ts=Ts)
     A = sampled_loop(d, n, 2.5)[0]
     roots_z = np.exp(np.concatenate([np.roots(t.p_o), np.roots(t.p_c)]) * Ts)
     pts = np.array([0.3, 1.0 + 0.4j, -0.5j, 1.7])
@@ -174,8 +174,8 @@ def test_limited_loop_recovers_with_the_observer_fed_the_applied_input():
 
 
 def test_matched_bandwidth_shares_controller_poles_with_roeso():
-    leso = design_from_paper("leso_adrc", 2, 1.0, 1.0, 1.0, 0.2)
-    roeso = design_from_paper("roeso_adrc", 2, 1.0, 1.0, 1.0, 0.2)
+    leso = design_from_paper("leso_adrc", 2, 1.0, wn=1.0, zeta=1.0, eps=0.2)
+    roeso = design_from_paper("roeso_adrc", 2, 1.0, wn=1.0, zeta=1.0, eps=0.2)
     np.testing.assert_array_equal(leso.tuning.p_c, roeso.tuning.p_c)
     # the LESO polynomial: q(s; wn/eps) of degree 3 = (s^2 + 10 s + 25)(s + 5)
     np.testing.assert_allclose(leso.tuning.p_o, np.polymul([1, 10, 25], [1, 5]), rtol=1e-15)

@@ -13,7 +13,7 @@ from dobadrc.design import (
     ROESOADRC,
     DiscreteController,
     discretize_controller,
-    tuning_from_bandwidth,
+    tuning_from_paper,
 )
 
 PTS = np.array([0.05j, 0.9j, 2.0 + 3.0j, 50.0j])
@@ -47,7 +47,7 @@ def test_pole_placement_gives_the_requested_poles(n, poles, beta):
 @pytest.mark.parametrize("n", [1, 2])
 def test_pid_on_p_o_p_c_is_the_roeso_adrc_loop(n):
     # eq 10: ROESO-ADRC is a PI (n = 1) and a filtered PID (n = 2)
-    t = tuning_from_bandwidth(n, 1.4, 0.9, 0.3)
+    t = tuning_from_paper(n, 1.4, 0.9, eps=0.3)
     pid = PID.from_tuning(n, 2.0, t)
     np.testing.assert_allclose(pid.e_to_u()(PTS), ROESOADRC(n, 2.0, t).e_to_u()(PTS), rtol=1e-12)
 

@@ -9,7 +9,7 @@ from dobadrc.design import (
     bandwidth_polynomial,
     hurwitz_polynomial,
     polynomial_from_poles,
-    tuning_from_bandwidth,
+    tuning_from_paper,
 )
 
 
@@ -24,8 +24,8 @@ def test_bandwidth_polynomial_matches_sympy_expansion(n):
 
 
 def test_eps_on_swaps_roles():
-    a = tuning_from_bandwidth(4, 2.0, 1.0, 0.25, "observer")
-    b = tuning_from_bandwidth(4, 2.0, 1.0, 0.25, "controller")
+    a = tuning_from_paper(4, 2.0, 1.0, eps=0.25, eps_on="observer")
+    b = tuning_from_paper(4, 2.0, 1.0, eps=0.25, eps_on="controller")
     np.testing.assert_array_equal(a.p_o, b.p_c)
     np.testing.assert_array_equal(a.p_c, b.p_o)
     # observer roots at wn/eps = 8 rad/s: (s + 8)^4 when zeta = 1 (binomial expansion)
@@ -64,7 +64,7 @@ def test_from_poles_roundtrip():
 )
 def test_bad_tuning_input_names_parameter(kwargs, match):
     with pytest.raises(ValueError, match=match):
-        tuning_from_bandwidth(**kwargs)
+        tuning_from_paper(**kwargs)
 
 
 @pytest.mark.parametrize(
@@ -102,8 +102,8 @@ def test_eps_reading_changes_dob_adrc_only():
     from dobadrc import DOBADRC, ROESOADRC
 
     for n in (1, 2, 3, 4):
-        t_obs = tuning_from_bandwidth(n, 2.0, 0.9, 0.3, "observer")
-        t_ctl = tuning_from_bandwidth(n, 2.0, 0.9, 0.3, "controller")
+        t_obs = tuning_from_paper(n, 2.0, 0.9, eps=0.3, eps_on="observer")
+        t_ctl = tuning_from_paper(n, 2.0, 0.9, eps=0.3, eps_on="controller")
         a, b = ROESOADRC(n, 3.0, t_obs).e_to_u(), ROESOADRC(n, 3.0, t_ctl).e_to_u()
         np.testing.assert_allclose(a.num, b.num, rtol=1e-12)
         np.testing.assert_allclose(a.den, b.den, rtol=1e-12)

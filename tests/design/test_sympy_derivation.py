@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from dobadrc.design import DOBADRC, ROESOADRC, tuning_from_bandwidth
+from dobadrc.design import DOBADRC, ROESOADRC, tuning_from_paper
 
 
 def sympy_roeso_C(n, lam, gam):
@@ -35,7 +35,7 @@ def sympy_roeso_C(n, lam, gam):
 
 @pytest.mark.parametrize("n", [2, 4])
 def test_C_matches_sympy(n):
-    t = tuning_from_bandwidth(n, 1.3, 0.9, 0.35)
+    t = tuning_from_paper(n, 1.3, 0.9, eps=0.35)
     lam = [sp.nsimplify(v, rational=True) for v in t.lambdas]
     gam = [sp.nsimplify(v, rational=True) for v in t.gammas]
     C_sym, s = sympy_roeso_C(n, lam, gam)
@@ -57,7 +57,7 @@ def test_C_matches_sympy(n):
 def test_dobadrc_C_from_sympy_loop_identity(n):
     # independent: the DOB+ADRC loop has e/xi = (1-L) * S_ROESO (eq 15 argument), and with
     # plant 1/s^n this fixes C_tot = 1/((1-L) S) - s^n; sympy builds that from p_o, p_c.
-    t = tuning_from_bandwidth(n, 1.0, 1.0, 0.3)
+    t = tuning_from_paper(n, 1.0, 1.0, eps=0.3)
     s = sp.symbols("s")
     po = sp.Poly([sp.nsimplify(c, rational=True) for c in t.p_o], s).as_expr()
     lam0 = sp.nsimplify(t.lambdas[0], rational=True)

@@ -41,7 +41,7 @@ def test_pendulum_matches_sympy_lagrangian():
 
 def test_dc_motor_transfer_function_and_beta():
     J, b, K, R, L = 0.02, 0.05, 0.03, 2.0, 0.1
-    pl = dc_motor(J, b, K, R, L)
+    pl = dc_motor(J, b, K, R=R, L=L)
     A, B = _jacobians(pl, np.zeros(3), np.zeros(2))
     C = np.array([[1.0, 0, 0]])
     # th/V = K / (s ((J s + b)(L s + R) + K^2))  (textbook DC-motor position model)
@@ -56,7 +56,7 @@ def test_dc_motor_transfer_function_and_beta():
 
 def test_two_mass_lagrangian_and_relative_degree():
     J1, J2, k, c, b1, b2 = 0.01, 0.03, 7.0, 0.0, 0.02, 0.01
-    pl = two_mass(J1, J2, k, c, b1, b2)
+    pl = two_mass(J1, J2, k, c=c, b1=b1, b2=b2)
     # sympy: T = (J1 w1^2 + J2 w2^2)/2, V = k (th1 - th2)^2 / 2, damping b1, b2, inputs u, tau_L
     t = sp.symbols("t")
     q1, q2 = sp.Function("q1")(t), sp.Function("q2")(t)

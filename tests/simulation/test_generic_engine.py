@@ -23,7 +23,7 @@ from dobadrc import (
     dc_motor,
     pendulum,
     simulate,
-    tuning_from_bandwidth,
+    tuning_from_paper,
     two_mass,
 )
 from dobadrc.plants import PlantCompileWarning
@@ -263,7 +263,7 @@ def test_user_built_controller_shows_the_wiring_pitfall_on_the_pendulum():
     pl = pendulum()
     m, ell, b, g = pl.params
     beta = 1 / (m * ell**2)
-    t = tuning_from_bandwidth(2, 6.0, 1.0, 0.25)  # gamma_0 = 36 > g/l: one steady state
+    t = tuning_from_paper(2, 6.0, 1.0, eps=0.25)  # gamma_0 = 36 > g/l: one steady state
     r, d = 0.4, 0.3
     out = {}
     for wiring in ("v", "u"):
@@ -311,7 +311,9 @@ def test_param_sweep_and_beta_sweep_of_a_user_plant():
     from dobadrc import grid_points, run_sweep
 
     sc = _scenario("pendulum", "dob_adrc")
-    pts = grid_points(["roeso_adrc", "dob_adrc"], [0.8, 1.0, 1.25], {"m": [0.9, 1.1]}, sc.plant)
+    pts = grid_points(
+        ["roeso_adrc", "dob_adrc"], [0.8, 1.0, 1.25], {"m": [0.9, 1.1]}, plant=sc.plant
+    )
     rows = run_sweep(sc, pts, progress=False)
     assert len(rows) == 12 and {"ISE_th", "m", "beta_scale", "stable"} <= set(rows[0])
     one = simulate(

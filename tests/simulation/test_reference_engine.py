@@ -23,8 +23,8 @@ def test_left_limit_evaluates_just_before_the_break():
 @pytest.mark.parametrize("scheme", ["roeso_adrc", "dob_adrc"])
 def test_reference_engine_error_at_rtol_1e8_on_the_default_crane_run(scheme):
     sc = CraneScenario().to_scenario(scheme)
-    ref = simulate(sc, "fast", False, 1e-12, 1e-14)
-    run = simulate(sc, "reference", False, 1e-8, 1e-10)
+    ref = simulate(sc, "fast", False, rtol=1e-12, atol=1e-14)
+    run = simulate(sc, "reference", False, rtol=1e-8, atol=1e-10)
     for ch in sc.channel_names:
         # measured: 7e-13 with the left limit, 2e-9 (y1, DOB+ADRC) with the step already on
         assert abs(run.ISE(ch) - ref.ISE(ch)) <= 1e-10 * ref.ISE(ch)

@@ -70,7 +70,7 @@ def test_robust_command_reports_the_set(tmp_path, capsys):
             "--margins", "--json"]  # fmt: skip
     assert main(argv) == 0
     d = json.loads(capsys.readouterr().out)
-    r = robust_set(CraneScenario().to_scenario("dob_adrc"), 0.1, ["L1", "lc2", "m2"], 64)
+    r = robust_set(CraneScenario().to_scenario("dob_adrc"), 0.1, ["L1", "lc2", "m2"], samples=64)
     assert d["stable_fraction"] == r.stable_fraction and d["samples"] == 64
     assert d["worst"] == pytest.approx(r.worst())
     from dobadrc.analysis.plant_loops import plant_loop_margins

@@ -37,7 +37,7 @@ def _config(scheme, scale, ts=None, t_final=1.0):
 
 
 def _reference_stable(scheme, scale, ts=None):
-    c = design_from_paper(scheme, 2, scale * B, 6.0, 1.0, 0.2, "observer")
+    c = design_from_paper(scheme, 2, scale * B, wn=6.0, zeta=1.0, eps=0.2, eps_on="observer")
     P = control.tf([B], [1, 0, 0])
     if ts is None:
         h = c.e_to_u()

@@ -28,7 +28,7 @@ def cluster():
 
 def _points(sc):
     return grid_points(["roeso_adrc", "dob_adrc"], [0.5 + 0.02 * k for k in range(40)],
-                       {"m": [0.9, 1.1]}, sc.plant)  # fmt: skip
+                       {"m": [0.9, 1.1]}, plant=sc.plant)  # fmt: skip
 
 
 def test_two_workers_give_the_in_process_rows_and_survive_a_killed_worker(

@@ -156,7 +156,7 @@ def test_every_field_of_a_scenario_changes_the_key():
             from dobadrc.design import design_from_paper
 
             ch = Channel(output=0, input=0, controller=design_from_paper(
-                "dob_adrc", 2, 1.0, 1.0, 1.0, 0.25))  # fmt: skip
+                "dob_adrc", 2, 1.0, wn=1.0, zeta=1.0, eps=0.25))  # fmt: skip
         elif name == "order":
             ch = base_ch.replace(order=3, tuning=(1.0, 1.0, 0.25))
         elif name in ("limit", "rate_limit", "delay", "discretization", "observer_input"):

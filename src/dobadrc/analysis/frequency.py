@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..design import DOBADRC, ROESOADRC, Tuning, tuning_from_bandwidth
+from ..design import DOBADRC, ROESOADRC, Tuning, tuning_from_paper
 
 __all__ = [
     "FrequencyResponse",
@@ -80,7 +80,7 @@ class FrequencyResponse:
         """Unwrapped phase in degrees."""
         return np.degrees(np.unwrap(np.angle(self.responses[name])))
 
-    def plot(self, ax=None, names=None, phase: bool = False, labels=None):
+    def plot(self, ax=None, names=None, phase: bool = False, *, labels=None):
         """Bode magnitude (and optionally phase) of the chosen channels.
 
         Returns
@@ -115,7 +115,7 @@ class FrequencyResponse:
 
 
 def disturbance_sensitivities(
-    n: int, tuning: Tuning, omega, beta: float = 1.0, title: str = ""
+    n: int, tuning: Tuning, omega, *, beta: float = 1.0, title: str = ""
 ) -> FrequencyResponse:
     """The six sensitivity functions of SPEC section 1 / Fig. 2 on one grid.
 
@@ -178,6 +178,7 @@ def fig2(
     eps_values=(0.1, 0.2, 0.5),
     n: int = 4,
     wn: float = 1.0,
+    *,
     zeta: float = 1.0,
     eps_on: str = "observer",
     omega=None,
@@ -202,7 +203,9 @@ def fig2(
     styles = ["-", "--", ":", "-."]
     colors = ["tab:blue", "tab:red"]
     for k, eps in enumerate(eps_values):
-        fr = disturbance_sensitivities(n, tuning_from_bandwidth(n, wn, zeta, eps, eps_on), omega)
+        fr = disturbance_sensitivities(
+            n, tuning_from_paper(n, wn, zeta, eps=eps, eps_on=eps_on), omega
+        )
         for ax, (title, names) in zip(axes, panels, strict=True):
             for c, name in zip(colors, names, strict=True):
                 ax.semilogx(

@@ -55,8 +55,8 @@ def beta_interval(controller, discrete=None, delay: bool = False) -> dict:
 
     Examples
     --------
-    >>> from dobadrc.design import DOBADRC, tuning_from_bandwidth
-    >>> r = beta_interval(DOBADRC(4, 1.0, tuning_from_bandwidth(4, 1.0, 1.0, 0.2)))
+    >>> from dobadrc.design import DOBADRC, tuning_from_paper
+    >>> r = beta_interval(DOBADRC(4, 1.0, tuning_from_paper(4, 1.0, 1.0, eps=0.2)))
     >>> bool(r["beta_scale_min"] < 1.0 < r["beta_scale_max"])
     True
     """

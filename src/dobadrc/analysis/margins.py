@@ -148,8 +148,8 @@ def loop_margins(L) -> LoopMargins:
 
     Examples
     --------
-    >>> from dobadrc.design import ROESOADRC, tuning_from_bandwidth
-    >>> c = ROESOADRC(2, 1.0, tuning_from_bandwidth(2, 1.0, 1.0, 0.2))
+    >>> from dobadrc.design import ROESOADRC, tuning_from_paper
+    >>> c = ROESOADRC(2, 1.0, tuning_from_paper(2, 1.0, 1.0, eps=0.2))
     >>> m = loop_margins(loop_gain(c))
     >>> round(m.phase_margin_deg, 2), round(m.gain_margin_lower, 4), m.gain_margin_upper
     (52.75, 0.122, None)

@@ -27,6 +27,7 @@ import math
 import numpy as np
 from scipy import linalg
 
+from .._vocabulary import PAPER_SCHEMES
 from .margins import LoopGain, chain_and_controller
 
 __all__ = ["NoiseTransfers", "noise_figure", "noise_transfers", "rms_input"]
@@ -90,7 +91,7 @@ def noise_transfers(controller, discrete=None, delay: bool = False) -> NoiseTran
     return NoiseTransfers(LoopGain(A, B, Cu, Dh, Ts), LoopGain(A, B, Ce, 0.0, Ts))
 
 
-def rms_input(controller, sigma: float, discrete, delay: bool = False) -> float:
+def rms_input(controller, sigma: float, discrete, *, delay: bool = False) -> float:
     """RMS control input [input units] of the sampled loop for sensor noise of standard
     deviation ``sigma`` per sample [units of e] (``sigma * ||C S||_2``)."""
     if not sigma >= 0:
@@ -98,7 +99,7 @@ def rms_input(controller, sigma: float, discrete, delay: bool = False) -> float:
     return sigma * noise_transfers(controller, discrete, delay).h2_input()
 
 
-def noise_figure(n: int, beta: float, tuning, schemes=("roeso_adrc", "dob_adrc"),
+def noise_figure(n: int, beta: float, tuning, *, schemes=PAPER_SCHEMES,
                  omega=None, Ts=None):  # fmt: skip
     """Bode magnitudes of ``C S`` (noise to input) and ``T`` (noise to error) of each scheme
     at matched tuning, the companion of Fig. 2; returns the matplotlib figure."""
@@ -110,7 +111,7 @@ def noise_figure(n: int, beta: float, tuning, schemes=("roeso_adrc", "dob_adrc")
     w = frequency_grid(1e-2, 1e3 if Ts is None else math.pi / Ts) if omega is None else omega
     fig, axes = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
     for scheme in schemes:
-        c = make_controller(scheme, n, beta, tuning)
+        c = make_controller(scheme, n, beta, tuning=tuning)
         d = None if Ts is None else discretize_controller(c, Ts, "tustin")
         nt = noise_transfers(c, d)
         for ax, which in zip(axes, ("to_input", "to_error"), strict=True):

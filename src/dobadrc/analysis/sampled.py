@@ -99,6 +99,7 @@ def max_stable_sample_time(
     controller,
     method: str,
     ts_min: float | None = None,
+    *,
     ts_max: float | None = None,
     points_per_decade: int = 200,
     rtol: float = 1e-9,
@@ -213,7 +214,7 @@ def max_stable_sample_time(
 
 
 def sampled_e_xi(
-    scheme: str, n: int, tuning, Ts: float, method: str, omega, beta: float = 1.0
+    scheme: str, n: int, tuning, *, Ts: float, method: str, omega, beta: float = 1.0
 ) -> np.ndarray:
     """``e/xi`` of the sampled loop at ``z = exp(j w Ts)`` (xi held like the input).
 
@@ -221,7 +222,7 @@ def sampled_e_xi(
     """
     from ..design import make_controller
 
-    c = make_controller(scheme, n, beta, tuning)
+    c = make_controller(scheme, n, beta, tuning=tuning)
     A, b, cvec = sampled_loop(discretize_controller(c, Ts, method), n, beta)
     omega = np.asarray(omega, dtype=float)
     out = np.full(omega.shape, np.nan, dtype=complex)

@@ -97,7 +97,7 @@ def _guard(hosts: set):
     return Guard
 
 
-def serve(config: dict, base_dir: str = ".", port: int = 5006, open_browser: bool = True,
+def serve(config: dict, base_dir: str = ".", port: int = 5006, *, open_browser: bool = True,
           fixed_order: bool = False, log=print) -> None:  # fmt: skip
     """Build the model (the plant once, the engine compiled by a first run), serve the page,
     print its URL and run until Ctrl-C (which stops the server and returns)."""

@@ -4,6 +4,7 @@ the nominal chain."""
 from __future__ import annotations
 
 from .._json import json_safe
+from .._vocabulary import DEFAULT_DISCRETIZATION, DISCRETIZATIONS, SCHEMES
 from .common import (
     UsageError,
     add_paper_tuning,
@@ -36,8 +37,8 @@ def add_bode(sub):
     )
     p.add_argument(
         "--discretization",
-        choices=("zoh", "tustin", "euler", "direct"),
-        default="tustin",
+        choices=DISCRETIZATIONS,
+        default=DEFAULT_DISCRETIZATION,
         help="how the controllers of --sample-time are discretised",
     )
     p.add_argument(
@@ -64,13 +65,13 @@ def add_discrete(sub):
     add_paper_tuning(p, required=True)
     p.add_argument(
         "--scheme",
-        choices=("roeso_adrc", "dob_adrc", "leso_adrc", "pid"),
+        choices=SCHEMES,
         required=True,
         help="controller (every one at matched bandwidth from wn, zeta, eps)",
     )
     p.add_argument(
         "--discretization",
-        choices=("zoh", "tustin", "euler", "direct"),
+        choices=DISCRETIZATIONS,
         required=True,
         help="how the controller is discretised",
     )
@@ -92,7 +93,13 @@ def _run_discrete(args):
     from ..design import design_from_paper
 
     c = design_from_paper(
-        args.scheme, args.order, args.beta, args.wn, args.zeta, args.eps, args.eps_on
+        args.scheme,
+        args.order,
+        args.beta,
+        wn=args.wn,
+        zeta=args.zeta,
+        eps=args.eps,
+        eps_on=args.eps_on,
     )
     r = max_stable_sample_time(c, args.discretization)
     ts = r["max_stable_sample_time"]
@@ -157,9 +164,9 @@ def _bode_baseline(args):
     if (args.wc is None) != (args.wo is None):
         raise UsageError("--wc and --wo go together")
     if args.wc is not None:
-        return design_from_bandwidths(args.scheme, args.order, 1.0, args.wc, args.wo)
+        return design_from_bandwidths(args.scheme, args.order, 1.0, wc=args.wc, wo=args.wo)
     return design_from_paper(
-        args.scheme, args.order, 1.0, args.wn, args.zeta, args.eps, args.eps_on
+        args.scheme, args.order, 1.0, wn=args.wn, zeta=args.zeta, eps=args.eps, eps_on=args.eps_on
     )
 
 
@@ -181,9 +188,9 @@ def _run_bode(args):
         refuse_given(args, ("discretization",), "on --sample-time TS only; give it or "
                      "drop it")  # fmt: skip
     from ..analysis import disturbance_sensitivities, frequency_grid
-    from ..design import tuning_from_bandwidth
+    from ..design import tuning_from_paper
 
-    tuning = tuning_from_bandwidth(args.order, args.wn, args.zeta, args.eps, args.eps_on)
+    tuning = tuning_from_paper(args.order, args.wn, args.zeta, eps=args.eps, eps_on=args.eps_on)
     if args.omega is not None:
         omega = np.asarray(args.omega, dtype=float)
         if np.any(~np.isfinite(omega)) or np.any(omega <= 0):
@@ -223,7 +230,14 @@ def _run_bode(args):
         if baseline is not None:
             runs.append(("leso_adrc", baseline.tuning, "leso"))
         for scheme, tun, label in runs:
-            h = sampled_e_xi(scheme, args.order, tun, args.sample_time, args.discretization, omega)
+            h = sampled_e_xi(
+                scheme,
+                args.order,
+                tun,
+                Ts=args.sample_time,
+                method=args.discretization,
+                omega=omega,
+            )
             name = f"e_xi_{label}_sampled"
             fr.responses[name] = h
             extra.append(fr.magnitude_db(name))

@@ -29,12 +29,14 @@ def _app(args):
     from .._toml import read_toml
     from ..app.server import serve
     from ..config.parser import is_generic_config
+    from ..config.presets import preset_path
     from ..experiments.crane import load_scenario
     from ..experiments.crane.as_config import crane_config
+    from .common import old_format_note
 
     base_dir, fixed = ".", True
     if args.config is None:
-        config = crane_config()
+        config = read_toml(str(preset_path("crane")))
     elif is_generic_config(args.config):
         config = read_toml(args.config)
         base_dir, fixed = os.path.dirname(os.path.abspath(args.config)), False
@@ -42,8 +44,9 @@ def _app(args):
             fixed = True
     else:
         config = crane_config(load_scenario(args.config))
+        old_format_note(args.config)
     try:
-        serve(config, base_dir, args.port, not args.no_browser, fixed)
+        serve(config, base_dir, args.port, open_browser=not args.no_browser, fixed_order=fixed)
     except OSError as exc:
         raise UsageError(f"cannot serve on 127.0.0.1:{args.port}: {exc.strerror or exc}") from None
     return 0

@@ -6,6 +6,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from .._files import csv_text, save_figure, write_text
+
 __all__ = [
     "UsageError",
     "Parser",
@@ -17,6 +19,7 @@ __all__ = [
     "given",
     "refuse_given",
     "say_if_compiling",
+    "old_format_note",
 ]
 
 
@@ -126,49 +129,6 @@ def pair(text: str) -> list[float]:
     return vals
 
 
-def csv_text(columns, rows) -> str:
-    """CSV text from column names and rows of numbers/strings (``dobadrc._csv``; NaN as an
-    empty cell: a value that does not exist, such as a sampled response above Nyquist)."""
-    from .. import _csv
-
-    return _csv.table(columns, rows, nan="")
-
-
-def _atomic_write(path: str, write) -> None:
-    """:func:`dobadrc._files.atomic_write`, with a directory or an unwritable folder refused
-    in one line."""
-    import os
-
-    from .._files import atomic_write
-
-    if os.path.isdir(path):
-        raise UsageError(f"{path} is a directory; give a file name (e.g. {path}/out.png)")
-    try:
-        atomic_write(path, write)
-    except OSError as exc:
-        raise UsageError(f"cannot write {path}: {exc.strerror}") from None
-
-
-def write_text(path: str, text: str) -> None:
-    """Write a text file atomically (see :func:`_atomic_write`)."""
-
-    def write(tmp):
-        with open(tmp, "w") as fh:
-            fh.write(text)
-
-    _atomic_write(path, write)
-
-
-def save_figure(fig, path: str) -> None:
-    """Save a figure as PNG to exactly ``path`` (no extension appended), atomically."""
-    import matplotlib.pyplot as plt
-
-    try:
-        _atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=120, format="png"))
-    finally:
-        plt.close(fig)
-
-
 def say_if_compiling(engine: str) -> None:
     """One line on stderr when the coming run compiles the fast engine (cold numba cache)."""
     from ..simulation.engines import compile_notice
@@ -186,7 +146,9 @@ def scenario_from_file(path: str):
         return load_config(path), "generic"
     from ..experiments.crane import load_scenario
 
-    return load_scenario(path).to_scenario(), "crane"
+    sc = load_scenario(path).to_scenario()
+    old_format_note(path)
+    return sc, "crane"
 
 
 def param_names(text: str | None, scenario, kind: str):
@@ -203,3 +165,10 @@ def param_names(text: str | None, scenario, kind: str):
 
         return UNCERTAIN_PARAMS
     return None
+
+
+def old_format_note(path: str) -> None:
+    """Say once, on stderr, that ``path`` is an old crane scenario file and how to rewrite it."""
+    print(f"dobadrc: note: {path} is a crane scenario file, the old format (read for this "
+          f"release); rewrite it with: dobadrc config upgrade {path} > NEW.toml",
+          file=sys.stderr)  # fmt: skip

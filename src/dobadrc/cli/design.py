@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 from .._json import json_safe
+from .._vocabulary import SCHEMES
 from .common import UsageError, add_paper_tuning
 
 __all__ = ["add_controller_flags", "add_design", "controller_from_args"]
 
-SCHEME_CHOICES = ("roeso_adrc", "dob_adrc", "leso_adrc", "pid")
+SCHEME_CHOICES = SCHEMES
 
 
 def add_design(sub):
@@ -62,13 +63,15 @@ def controller_from_args(args, scheme: str | None = None):
     if has_gao:
         if None in gao:
             raise UsageError("--wc and --wo go together")
-        return design_from_bandwidths(scheme, args.order, args.beta, args.wc, args.wo)
+        return design_from_bandwidths(scheme, args.order, args.beta, wc=args.wc, wo=args.wo)
     if not has_paper:
         extra = ", --kp/--ki/--kd/--tf" if scheme == "pid" else ""
         raise UsageError(f"{scheme} needs a tuning: --wc and --wo, or --wn, --zeta, --eps{extra}")
     if None in paper:
         raise UsageError("--wn, --zeta and --eps go together")
-    return design_from_paper(scheme, args.order, args.beta, *paper, args.eps_on)
+    wn, zeta, eps = paper
+    return design_from_paper(scheme, args.order, args.beta, wn=wn, zeta=zeta, eps=eps,
+                             eps_on=args.eps_on)  # fmt: skip
 
 
 def _run_design(args):

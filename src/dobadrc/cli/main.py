@@ -15,6 +15,7 @@ from .analysis import add_bode, add_discrete
 from .app import add_app
 from .common import Parser, UsageError
 from .compare import add_compare
+from .config import add_config
 from .crane import add_crane
 from .design import add_design
 from .export_c import add_export_c
@@ -41,6 +42,7 @@ _COMMANDS = [
     add_robust,
     add_tune,
     add_app,
+    add_config,
 ]
 
 
@@ -81,28 +83,19 @@ def main(argv=None) -> int:
                 with allow_large():
                     return int(args.func(args) or 0)
             return int(args.func(args) or 0)
-    except UsageError as exc:
-        if _console.interrupted():  # after Ctrl-C, an error is the interrupt's doing
-            return _console.report()
-        msg = str(exc).replace("\n", " ") or "error"
-        if not msg.startswith("dobadrc"):
-            msg = f"dobadrc: error: {msg}"
-        print(msg, file=sys.stderr)
-        return 2
     except BrokenPipeError:
-        raise  # the console script ends quietly (dobadrc._entry)
+        raise  # the console script ends quietly (dobadrc._console)
     except KeyboardInterrupt:
         return _console.report()  # the console script ends here
     except Exception as exc:
+        # after Ctrl-C an error is the interrupt's doing: a library turned it into its own
+        # (numba's "no compiled object yet", matplotlib's "Invalid affine transformation")
         if interrupted_by(exc) or _console.interrupted():
-            # Ctrl-C inside a library that turned it into its own error (numba, when the
-            # interrupt lands in a compilation, raises "no compiled object yet"; matplotlib's
-            # renderer, "Invalid affine transformation matrix", with no chain to it)
             return _console.report()
-        if not isinstance(exc, (ValueError, OSError)):
+        if not isinstance(exc, (UsageError, ValueError, OSError)):
             raise
         msg = str(exc).replace("\n", " ") or type(exc).__name__
-        print(f"dobadrc: error: {msg}", file=sys.stderr)
+        print(msg if msg.startswith("dobadrc") else f"dobadrc: error: {msg}", file=sys.stderr)
         return 2
 
 

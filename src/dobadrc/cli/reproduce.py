@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import sys
 
+from .._vocabulary import DISCRETIZATIONS, PAPER_SCHEMES
 from .common import UsageError, pair
 from .export_c import add_pil_options, pil_real
 
@@ -45,7 +46,7 @@ def add_sampling_options(p):
     )
     g.add_argument(
         "--discretization",
-        choices=("zoh", "tustin", "euler", "direct"),
+        choices=DISCRETIZATIONS,
         help="how the controllers are discretised (default: tustin)",
     )
     g.add_argument(
@@ -109,7 +110,7 @@ def _run_reproduce(args):
     )
     nom = summary["nominal"]
     print(f"{'scheme':<12s}{'ISE_y1':>14s}{'ISE_y2':>14s}  stable  reached target")
-    for s in ("roeso_adrc", "dob_adrc"):
+    for s in PAPER_SCHEMES:
         r = nom[s]
         note = "" if r["status"] == "completed" else f"  ({r['status']} at t = {r['t_end']:.3g} s)"
         print(

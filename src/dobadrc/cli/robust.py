@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 
 from .._json import json_safe
+from .._vocabulary import DEFAULT_DISCRETIZATION, DISCRETIZATIONS
 from .common import UsageError, refuse_given
 from .design import add_controller_flags, controller_from_args
 from .robust_plant import add_plant_flags, run_plant
@@ -30,8 +31,8 @@ def add_robust(sub):
     p.add_argument("--beta-interval", action="store_true", help="the beta-scale interval")
     p.add_argument("--margins", action="store_true", help="the loop margins")
     p.add_argument("--sample-time", type=float, metavar="TS", help="sampled loop, Ts [s]")
-    p.add_argument("--discretization", choices=("zoh", "tustin", "euler", "direct"),
-                   default="tustin", help="with --sample-time (default: tustin)")  # fmt: skip
+    p.add_argument("--discretization", choices=DISCRETIZATIONS, default=DEFAULT_DISCRETIZATION,
+                   help="with --sample-time (default: tustin)")  # fmt: skip
     p.add_argument("--delay", action="store_true", help="with --sample-time: one sample delay")
     p.add_argument(
         "--noise",

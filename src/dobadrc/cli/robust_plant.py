@@ -148,7 +148,7 @@ def _robust_set(args, sc, kind) -> dict:
         region = [r.strip() for r in args.region.split(",")]
         if len(region) != 2 or not args.png:
             raise UsageError("--region takes X,Y (two parameters) and needs --png F")
-    r = robust_set(sc, args.spread, names, args.samples, args.seed)
+    r = robust_set(sc, args.spread, names, samples=args.samples, seed=args.seed)
     if region:
         for n in region:
             if n not in r.names:

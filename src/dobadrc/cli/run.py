@@ -60,7 +60,7 @@ def _write_run(args, sc, tmp):
             raise UsageError("--controller-c needs sampled-data channels (sample_time)")
         print("dobadrc: processor-in-the-loop: compiling the C controllers, running the loop "
               "with them and with the Python ones (reference engine)", file=sys.stderr)  # fmt: skip
-        pil, res = compare_pil(sc, args.controller_c, pil_real(args), True)
+        pil, res = compare_pil(sc, args.controller_c, pil_real(args), record=True)
     else:
         say_if_compiling(args.engine)
         with warnings.catch_warnings():

@@ -168,6 +168,10 @@ def _run_sweep(args):
 
         crane_sc = scenario_from_args(args)
         scenario = crane_sc.to_scenario()
+        if args.config:
+            from .common import old_format_note
+
+            old_format_note(args.config)
         meta = {"scenario": crane_sc.to_dict()}
         physical = list(UNCERTAIN_PARAMS)
     plant = scenario.plant
@@ -183,9 +187,11 @@ def _run_sweep(args):
             raise UsageError("--param and --monte-carlo cannot be combined")
         names = args.mc_params.split(",") if args.mc_params else physical
         nominal = dict(zip(plant.param_names, scenario.plant_params(), strict=True))
-        pts = monte_carlo_points(schemes, betas, args.monte_carlo, seed, spread, names, nominal)
+        pts = monte_carlo_points(
+            schemes, betas, args.monte_carlo, seed=seed, spread=spread, names=names, nominal=nominal
+        )
     else:
-        pts = grid_points(schemes, betas, params, plant)
+        pts = grid_points(schemes, betas, params, plant=plant)
     description = {**meta, "schemes": schemes, "beta_scales": [float(b) for b in betas],
                    "params": {k: [float(x) for x in v] for k, v in params.items()},
                    "engine": args.engine}  # fmt: skip

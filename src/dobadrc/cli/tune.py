@@ -81,7 +81,7 @@ def _run_tune(args):
         if sys.stderr.isatty():
             sys.stderr.write("\n")
         tuned = os.path.join(args.out, "tuned.toml")
-        write_text(tuned, tuned_config(args.config, kind, sc, res.tunings))
+        write_text(tuned, tuned_config(args.config, kind, sc, tunings=res.tunings))
         verify = (f"dobadrc sweep --config {tuned} --scheme {sc.channels[0].scheme} "
                   f"--beta-scales 1 --monte-carlo 1000 --seed 1 --spread {args.spread}"
                   + (f" --mc-params {','.join(names)}" if names else "")

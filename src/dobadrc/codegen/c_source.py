@@ -70,7 +70,7 @@ def _array(name, values, real, ctype):
     return f"static const {ctype} {name}[{max(len(values), 1)}] = {{{vals or _num(0.0, real)}}};"
 
 
-def c_source(dc, name: str, comment: str, real: str = "double") -> tuple[str, str]:
+def c_source(dc, name: str, comment: str, *, real: str = "double") -> tuple[str, str]:
     """Header and source text of the discrete controller ``dc``.
 
     Parameters

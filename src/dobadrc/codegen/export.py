@@ -35,7 +35,7 @@ __all__ = ["CController", "compile_c", "export_c", "float_error_bound", "load_c_
 CFLAGS = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-ffp-contract=off")
 
 
-def export_c(dc, out_dir: str, name: str = "dobadrc_ctrl", comment: str = "",
+def export_c(dc, out_dir: str, name: str = "dobadrc_ctrl", *, comment: str = "",
              real: str = "double") -> tuple[str, str]:  # fmt: skip
     """Write ``out_dir/NAME.h`` and ``out_dir/NAME.c`` for the DiscreteController ``dc``.
 
@@ -50,7 +50,7 @@ def export_c(dc, out_dir: str, name: str = "dobadrc_ctrl", comment: str = "",
             "acts\n(10x the largest deviation of this code's float arithmetic from double over "
             "10^4 random\nsamples from rest; see dobadrc.codegen.float_error_bound)"
         )
-    header, source = c_source(dc, name, comment, real)
+    header, source = c_source(dc, name, comment, real=real)
     os.makedirs(out_dir, exist_ok=True)
     paths = []
     for ext, text in ((".h", header), (".c", source)):
@@ -166,7 +166,7 @@ class CController:
         """``NAME_set_operating_point``."""
         self._fn["set_operating_point"](ctypes.byref(self._state), e0, u0)
 
-    def step(self, e, u_applied=None, u_min=-math.inf, u_max=math.inf) -> float:
+    def step(self, e, u_applied=None, u_min=-math.inf, *, u_max=math.inf) -> float:
         """One sample: ``NAME_step_bounded(e, u_min, u_max)`` (``NAME_step`` without bounds);
         with ``u_applied`` the bounds are ``[u_applied, u_applied]`` (the input is given)."""
         s = ctypes.byref(self._state)
@@ -181,7 +181,7 @@ class CController:
         return float(self._fn["step_applied"](ctypes.byref(self._state), e, u_applied_prev))
 
 
-def load_c_controller(source_path: str, name: str, nstates: int, real="double", Ts=None):
+def load_c_controller(source_path: str, name: str, nstates: int, *, real="double", Ts=None):
     """Compile (cached) and load an exported controller: a :class:`CController`."""
     return CController(compile_c(source_path), name, nstates, real, Ts)
 
@@ -221,7 +221,7 @@ def _recursion(Phi, Ge, Gu, C0, De, Du, one, E, delay, obs_cmd):  # pragma: no c
     return U
 
 
-def float_error_bound(dc, samples: int = 10_000, runs: int = 8, seed: int = 0) -> float:
+def float_error_bound(dc, samples: int = 10_000, runs: int = 8, *, seed: int = 0) -> float:
     """Expected ``max |u_float - u_double| / max|e|`` of the ``float`` export while no limit
     acts: ten times the largest deviation seen when the generated code's arithmetic in
     float32 (IEEE single precision, as C's ``float``; operations in the C code's order) and

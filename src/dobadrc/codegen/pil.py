@@ -55,12 +55,12 @@ def export_loop_controllers(scenario, out_dir: str, real: str = "double") -> lis
         zip(discrete_controllers(setup), setup.controllers, strict=True)
     ):
         name = channel_c_name(scenario, c)
-        _, src = export_c(dc, out_dir, name, _comment(scenario, c, ctrl, dc), real)
+        _, src = export_c(dc, out_dir, name, comment=_comment(scenario, c, ctrl, dc), real=real)
         out.append((name, src, dc.system.nstates))
     return out
 
 
-def simulate_pil(scenario, out_dir: str, real: str = "double", record: bool = True):
+def simulate_pil(scenario, out_dir: str, real: str = "double", *, record: bool = True):
     """Export, compile and run the loop with its C controllers (reference engine).
 
     Returns ``(result, sources)``: the :class:`~dobadrc.simulation.SimulationResult` and the
@@ -68,12 +68,12 @@ def simulate_pil(scenario, out_dir: str, real: str = "double", record: bool = Tr
     """
     exported = export_loop_controllers(scenario, out_dir, real)
     ts = scenario.sample_time
-    ctrls = [load_c_controller(src, name, n, real, ts) for name, src, n in exported]
+    ctrls = [load_c_controller(src, name, n, real=real, Ts=ts) for name, src, n in exported]
     res = simulate(scenario, "reference", record=record, controllers=ctrls)
     return res, [os.path.abspath(src) for _, src, _ in exported]
 
 
-def compare_pil(scenario, out_dir: str, real: str = "double", record: bool = False):
+def compare_pil(scenario, out_dir: str, real: str = "double", *, record: bool = False):
     """The loop with its compiled C controllers next to the same loop with the Python ones,
     both on the reference engine.
 

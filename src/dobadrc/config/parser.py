@@ -136,7 +136,10 @@ def _channel(d, k):
             from ..design import design_from_bandwidths
 
             kw["controller"] = design_from_bandwidths(
-                kw["scheme"], kw["order"], kw.pop("beta"), *bw
+                kw["scheme"],
+                kw["order"],
+                kw.pop("beta"),
+                **dict(zip(("wc", "wo"), bw, strict=True)),
             )
             kw.pop("scheme")
         return Channel(**kw)

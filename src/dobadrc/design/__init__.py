@@ -24,7 +24,7 @@ from .polynomials import (
     bandwidth_polynomial,
     hurwitz_polynomial,
     polynomial_from_poles,
-    tuning_from_bandwidth,
+    tuning_from_paper,
 )
 from .roeso import ROESOADRC, ReducedOrderESO, roeso_matrices
 
@@ -39,7 +39,7 @@ def _scheme_class(scheme: str):
         raise ValueError(f"scheme must be one of {', '.join(SCHEMES)} (got {scheme!r})") from None
 
 
-def make_controller(scheme: str, n: int, beta: float, tuning):
+def make_controller(scheme: str, n: int, beta: float, *, tuning):
     """Build a controller by scheme name.
 
     ``tuning`` is a :class:`Tuning` (ROESO-ADRC, DOB+ADRC; for ``"pid"`` the poles of
@@ -51,7 +51,7 @@ def make_controller(scheme: str, n: int, beta: float, tuning):
     return cls(n, beta, tuning)
 
 
-def design_from_paper(scheme: str, n, beta, wn, zeta, eps, eps_on: str = "observer"):
+def design_from_paper(scheme: str, n, beta, *, wn, zeta, eps, eps_on: str = "observer"):
     """Any scheme from the paper's ``(wn, zeta, eps)`` at matched bandwidth.
 
     Every scheme gets controller poles from ``q(s; wn)`` and observer poles from
@@ -62,7 +62,7 @@ def design_from_paper(scheme: str, n, beta, wn, zeta, eps, eps_on: str = "observ
     return _scheme_class(scheme).from_paper(n, beta, wn, zeta, eps, eps_on)
 
 
-def design_from_bandwidths(scheme: str, n, beta, wc, wo):
+def design_from_bandwidths(scheme: str, n, beta, *, wc, wo):
     """Any scheme from Gao's two bandwidths: controller poles at ``-wc``, observer poles at
     ``-wo`` (all of them: n for the ROESO and the DO, n + 1 for the LESO).
 
@@ -73,7 +73,7 @@ def design_from_bandwidths(scheme: str, n, beta, wc, wo):
         return LESOADRC(n, beta, LESOTuning.from_bandwidths(n, wc, wo))
     t = LESOTuning.from_bandwidths(n, wc, wo)  # validates n, wc, wo with their names
     tuning = Tuning(np.poly(np.full(t.n, -float(wo))), t.p_c)
-    return make_controller(scheme, t.n, beta, tuning)
+    return make_controller(scheme, t.n, beta, tuning=tuning)
 
 
 __all__ = [
@@ -103,5 +103,5 @@ __all__ = [
     "make_controller",
     "polynomial_from_poles",
     "roeso_matrices",
-    "tuning_from_bandwidth",
+    "tuning_from_paper",
 ]

@@ -64,7 +64,7 @@ class DisturbanceObserver(ReducedOrderESO):
 
 
 def compose_dob_adrc(
-    d: LinearSystem, r: LinearSystem, beta: float, wiring: str = "v", prefix: str = ""
+    d: LinearSystem, r: LinearSystem, beta: float, *, wiring: str = "v", prefix: str = ""
 ) -> LinearSystem:
     """Wire a DO and an inner ROESO-ADRC into DOB+ADRC (Fig. 1).
 
@@ -158,8 +158,8 @@ class DOBADRC(_ChannelDesign):
             self.do.system(prefix + "do_"),
             self.inner.system(prefix + "in_"),
             self.beta,
-            self.inner_observer_input,
-            prefix,
+            wiring=self.inner_observer_input,
+            prefix=prefix,
         )
 
     def estimate_names(self) -> tuple[str, ...]:

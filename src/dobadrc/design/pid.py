@@ -35,7 +35,7 @@ import numpy as np
 
 from .._validation import check_nonzero, check_order
 from .linear import LinearSystem, Polynomial
-from .polynomials import Tuning, polynomial_from_poles, tuning_from_bandwidth
+from .polynomials import Tuning, polynomial_from_poles, tuning_from_paper
 
 __all__ = ["PID"]
 
@@ -154,7 +154,7 @@ class PID:
     def from_paper(cls, n, beta, wn, zeta, eps, eps_on="observer", anti_windup="auto") -> PID:
         """Poles of the paper's ``p_o p_c`` from ``(wn, zeta, eps)`` (eq 16-17)."""
         return cls.from_tuning(
-            n, beta, tuning_from_bandwidth(n, wn, zeta, eps, eps_on), anti_windup
+            n, beta, tuning_from_paper(n, wn, zeta, eps=eps, eps_on=eps_on), anti_windup
         )
 
     def with_beta(self, beta: float) -> PID:

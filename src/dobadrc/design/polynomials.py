@@ -19,7 +19,7 @@ __all__ = [
     "bandwidth_polynomial",
     "hurwitz_polynomial",
     "polynomial_from_poles",
-    "tuning_from_bandwidth",
+    "tuning_from_paper",
 ]
 
 _EPS_ON = ("observer", "controller")
@@ -181,8 +181,8 @@ class Tuning(PolynomialPair):
         return self.p_c[:0:-1].copy()
 
 
-def tuning_from_bandwidth(
-    n: int, wn: float, zeta: float, eps: float, eps_on: str = "observer"
+def tuning_from_paper(
+    n: int, wn: float, zeta: float, *, eps: float, eps_on: str = "observer"
 ) -> Tuning:
     """Tuning of paper eq 16-17 / 32-33 from ``(wn, zeta, eps)``.
 
@@ -209,7 +209,7 @@ def tuning_from_bandwidth(
 
     Examples
     --------
-    >>> t = tuning_from_bandwidth(2, 1.0, 1.0, 0.5)
+    >>> t = tuning_from_paper(2, 1.0, 1.0, eps=0.5)
     >>> t.p_o, t.p_c
     (array([1., 4., 4.]), array([1., 2., 1.]))
     """
@@ -224,7 +224,7 @@ def tuning_from_bandwidth(
 
 @functools.lru_cache(maxsize=1024)
 def _tuning(n, wn, zeta, eps, eps_on):
-    """:func:`tuning_from_bandwidth` of validated arguments, remembered: a beta sweep designs
+    """:func:`tuning_from_paper` of validated arguments, remembered: a beta sweep designs
     the same tuning at every point (0.80 ms each uncached, 9 us cached, timeit; two per crane
     run of ~11 ms); a :class:`Tuning` is immutable (read-only arrays), so sharing is safe."""
     fast = bandwidth_polynomial(n, wn / eps, zeta)

@@ -32,7 +32,7 @@ import numpy as np
 
 from .._validation import check_nonzero, check_order
 from .linear import LinearSystem, Polynomial
-from .polynomials import Tuning, tuning_from_bandwidth
+from .polynomials import Tuning, tuning_from_paper
 
 __all__ = ["ReducedOrderESO", "ROESOADRC", "roeso_matrices"]
 
@@ -86,8 +86,8 @@ class _ChannelDesign:
 
     @classmethod
     def from_paper(cls, n, beta, wn, zeta, eps, eps_on="observer"):
-        """Built from the paper's ``(wn, zeta, eps)`` (eq 16-17, :func:`tuning_from_bandwidth`)."""
-        return cls(n, beta, tuning_from_bandwidth(n, wn, zeta, eps, eps_on))
+        """Built from the paper's ``(wn, zeta, eps)`` (eq 16-17, :func:`tuning_from_paper`)."""
+        return cls(n, beta, tuning_from_paper(n, wn, zeta, eps=eps, eps_on=eps_on))
 
     def __repr__(self) -> str:
         return (
@@ -206,8 +206,8 @@ class ROESOADRC(ReducedOrderESO):
 
     Examples
     --------
-    >>> from dobadrc.design import tuning_from_bandwidth
-    >>> c = ROESOADRC(1, 2.0, tuning_from_bandwidth(1, 1.0, 1.0, 0.5))
+    >>> from dobadrc.design import tuning_from_paper
+    >>> c = ROESOADRC(1, 2.0, tuning_from_paper(1, 1.0, 1.0, eps=0.5))
     >>> c.C().num, c.C().den     # a PI controller: (3 s + 2) / s
     (array([3., 2.]), array([1., 0.]))
     """

@@ -225,7 +225,7 @@ def build(sc) -> RunSetup:
     )
     dt = sc.solver.output_dt
     T = float(sc.t_final)
-    check_run(T, dt, sc.sample_time, ns)  # before anything of that size is allocated
+    check_run(T, dt, sc.sample_time, n_states=ns)  # before anything of that size is allocated
     t_out = np.arange(0.0, T + 0.5 * dt, dt)
     t_out[-1] = min(t_out[-1], T)
     return RunSetup(sc, sh, run, ctrls, systems, discrete, np.array(breaks), t_out)

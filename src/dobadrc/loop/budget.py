@@ -38,7 +38,7 @@ def _size(x: float) -> str:
     return f"{x / 1024:.3g} KiB"
 
 
-def check_run(t_final: float, output_dt: float, sample_time, n_states: int) -> None:
+def check_run(t_final: float, output_dt: float, sample_time, *, n_states: int) -> None:
     """``ValueError`` naming the setting when one run would record more than
     ``LIMITS["memory_bytes"]`` or take more than ``LIMITS["samples"]`` controller samples."""
     if _ALLOWED.get():

@@ -269,7 +269,7 @@ def plant_matrices_callable(setup):
     )
 
 
-def sc_reference(setup, t, c, v=None):
+def sc_reference(setup, t, c, *, v=None):
     """``(r, r^(n))`` of channel ``c`` at ``t`` (the engine's own evaluation); ``v`` is a
     view from ``make_view_py`` (made here when not given)."""
     if v is None:

@@ -21,6 +21,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .._validation import check_order
+from .._vocabulary import DEFAULT_DISCRETIZATION
 from ..design import (
     DISCRETIZATIONS,
     SCHEMES,
@@ -32,8 +33,6 @@ from ..design import (
 from ..references import ConstantReference, FunctionReference, RestToRest
 
 __all__ = ["Channel", "Scenario", "SolverSettings"]
-
-DEFAULT_DISCRETIZATION = "tustin"  # closest to the continuous design on the crane (README)
 
 
 #: the tolerances the engines accept: looser than RTOL_MAX the error control no longer
@@ -80,8 +79,9 @@ class SolverSettings:
 @functools.lru_cache(maxsize=4096)
 def _designed(scheme, n, beta, tuning_key, eps_on):
     if isinstance(tuning_key, tuple):  # the paper's (wn, zeta, eps), at matched bandwidth
-        return design_from_paper(scheme, n, beta, *tuning_key, eps_on)
-    return make_controller(scheme, n, beta, tuning_key)
+        wn, zeta, eps = tuning_key
+        return design_from_paper(scheme, n, beta, wn=wn, zeta=zeta, eps=eps, eps_on=eps_on)
+    return make_controller(scheme, n, beta, tuning=tuning_key)
 
 
 @dataclass(frozen=True)

@@ -55,7 +55,7 @@ def _equilibrium(pl, y, p, driven):
     return _EQ_CACHE[key][1]
 
 
-def holding_rest(pl, y, p, driven, t=0.0):
+def holding_rest(pl, y, p, *, driven, t=0.0):
     """A rest state of a plant without an equilibrium solver: ``(x, u)`` with ``f(t, x, u) =
     0`` and the channels' outputs at ``y`` (``NaN`` entries free), solving for the states
     and the holding inputs of the ``driven`` inputs together (``scipy.optimize.root`` from
@@ -133,7 +133,7 @@ def operating_point(setup, result=None):
         # the plant's equilibrium; without one and no run to take the final state of, the
         # rest state with the holding inputs solved for
         eq = (_equilibrium(pl, y, run.p, driven) if pl.equilibrium is not None
-              else holding_rest(pl, y, run.p, driven))  # fmt: skip
+              else holding_rest(pl, y, run.p, driven=driven))  # fmt: skip
         if eq is None:
             return None
         return _controllers_at(setup, s, *eq)

@@ -36,7 +36,7 @@ def _angle_out(t, x, u, p, out):
     out[0] = x[0]
 
 
-def pendulum(m=1.0, l=0.5, b=0.1, g=9.81, x0=(0.0, 0.0)) -> Plant:
+def pendulum(m=1.0, l=0.5, b=0.1, *, g=9.81, x0=(0.0, 0.0)) -> Plant:
     """A pendulum with viscous friction, driven by a torque (order 2).
 
     ::
@@ -80,7 +80,7 @@ def _dc_motor_f(t, x, u, p, out):
     out[2] = (u[0] - R * x[2] - K * x[1]) / L
 
 
-def dc_motor(J=0.01, b=0.1, K=0.01, R=1.0, L=0.5, x0=(0.0, 0.0, 0.0)) -> Plant:
+def dc_motor(J=0.01, b=0.1, K=0.01, *, R=1.0, L=0.5, x0=(0.0, 0.0, 0.0)) -> Plant:
     """A DC motor with armature inductance, position output (order 3).
 
     ::
@@ -129,7 +129,7 @@ def _load_out(t, x, u, p, out):
     out[0] = x[2]
 
 
-def two_mass(J1=0.01, J2=0.02, k=5.0, c=0.0, b1=0.01, b2=0.01, x0=(0.0,) * 4) -> Plant:
+def two_mass(J1=0.01, J2=0.02, k=5.0, *, c=0.0, b1=0.01, b2=0.01, x0=(0.0,) * 4) -> Plant:
     """A two-mass drive with a flexible shaft, load-position output (order 4).
 
     ::

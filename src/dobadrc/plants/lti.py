@@ -73,7 +73,7 @@ def _as_matrices(sys):
     )
 
 
-def lti_plant(cls, sys, x0=None, name=None, bounds=None):
+def lti_plant(cls, sys, x0=None, name=None, *, bounds=None):
     """Build the :class:`~dobadrc.plants.Plant` of an LTI system (see ``Plant.from_lti``)."""
     (A, B, C, D), names = _as_matrices(sys)
     nx = A.shape[0]

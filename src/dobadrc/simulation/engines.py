@@ -55,7 +55,7 @@ def _same_array(a, b) -> bool:
     return bool(np.array_equal(a, b))
 
 
-def run_batch(setups, record=False, rtol=None, atol=None):
+def run_batch(setups, record=False, rtol=None, *, atol=None):
     """Integrate several setups (same plant and shared arrays) in one parallel kernel call."""
     ref = setups[0]
     for s in setups[1:]:
@@ -107,7 +107,7 @@ def run_batch(setups, record=False, rtol=None, atol=None):
 
 
 def simulate(
-    scenario, engine="fast", record=True, rtol=None, atol=None, controllers=None
+    scenario, engine="fast", record=True, *, rtol=None, atol=None, controllers=None
 ) -> SimulationResult:
     """Simulate one closed-loop run.
 
@@ -159,9 +159,9 @@ def simulate(
     rtol = sv.rtol if rtol is None else rtol
     atol = sv.atol if atol is None else atol
     if engine == "fast":
-        res = run_batch([setup], record, rtol, atol)[0]
+        res = run_batch([setup], record, rtol, atol=atol)[0]
     else:
-        res = run_reference(setup, record, rtol, atol, controllers)
+        res = run_reference(setup, record, rtol, atol=atol, controllers=controllers)
     raise_plant_error(scenario, res, rtol, atol)
     return res
 
@@ -186,7 +186,7 @@ def raise_plant_error(scenario, res, rtol, atol) -> bool:
     plain = dataclasses.replace(scenario.plant, compiled=False, _kernels=None, _factory=None)
     probe = scenario.replace(plant=plain, t_final=min(scenario.t_final, res.t_end * 1.001 + 1e-9))
     try:
-        run_reference(build(probe), False, rtol, atol)
+        run_reference(build(probe), False, rtol, atol=atol)
     except PlantError:
         raise
     except Exception:  # noqa: BLE001 - the diagnosis found no plant error: keep the result

@@ -124,7 +124,7 @@ def discrete_controllers(setup) -> list:
     ]
 
 
-def run_reference(setup, record, rtol, atol, controllers=None):
+def run_reference(setup, record, rtol, *, atol, controllers=None):
     """One run of ``setup`` on scipy's DOP853 (the ``reference`` engine of
     :func:`~dobadrc.simulation.simulate`): every sample ``record``ed or only the tail,
     ``controllers`` (one per channel) in place of the sampled controllers."""
@@ -157,7 +157,7 @@ def run_reference(setup, record, rtol, atol, controllers=None):
             w.u[:] = 0.0
             y = sc.plant.h(tk, s, w.u, setup.run.p)
             for c, (dc, ch) in enumerate(zip(ctrl, sc.channels, strict=True)):
-                r, rn = sc_reference(setup, tk, c, view)
+                r, rn = sc_reference(setup, tk, c, v=view)
                 ff = setup.run.ff[c] * rn
                 lo, hi = sample_bounds(*ch.limits, ch.rate_limit or math.inf, Ts, E_prev[c], ff)
                 cmd = dc.step(y[ch.output] - r, u_min=lo, u_max=hi)

@@ -169,7 +169,7 @@ class SimulationResult:
                     w.held[:] = self.holds[j, :, 0]
                 loop_rhs_py(float(tk), s, np.empty(s.size), pl.f_into, pl.h_into, view)
                 U[k], Y[k], E[k], V[k] = w.u, w.y, w.e, w.v
-                R[k], RN[k] = np.array([sc_reference(st, tk, c, view) for c in range(nch)]).T
+                R[k], RN[k] = np.array([sc_reference(st, tk, c, v=view) for c in range(nch)]).T
         return U, Y, E, V, R, RN
 
     def signals(self) -> dict:

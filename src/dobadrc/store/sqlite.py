@@ -134,7 +134,7 @@ def _lock_store(path: str) -> int:
 
 
 def open_store(path: str, description: dict | None = None, append: bool = False,
-               resume: bool = False) -> ResultStore:  # fmt: skip
+               *, resume: bool = False) -> ResultStore:  # fmt: skip
     """Open (or create) the store at ``path`` for one sweep; see :class:`ResultStore`."""
     return ResultStore(path, description, append, resume)
 

@@ -2,7 +2,8 @@
 robust sets and parameter intervals of a plant (:mod:`~dobadrc.studies.robust`), and the
 tuner (:mod:`~dobadrc.studies.tune`)."""
 
-from .sweep import SweepPoint, beta_grid, grid_points, monte_carlo_points, parse_range, run_sweep
+from .points import SweepPoint, beta_grid, grid_points, monte_carlo_points, parse_range
+from .sweep import run_sweep
 
 __all__ = [
     "SweepPoint",

@@ -37,7 +37,7 @@ __all__ = [
 ]
 
 
-def scale_interval(stable, lo=1e-3, hi=1e3, step=5e-3, rtol=1e-10) -> tuple:
+def scale_interval(stable, lo=1e-3, hi=1e3, *, step=5e-3, rtol=1e-10) -> tuple:
     """``(s_min, s_max)`` around 1 of ``stable(s)`` (``None``: stable up to the bound)."""
     if not stable(1.0):
         raise ValueError("the loop is unstable at scale 1 (its operating point)")
@@ -184,7 +184,7 @@ class RobustSet:
         return ax
 
 
-def robust_set(scenario, spread: float = 0.1, names=None, samples: int = 1024,
+def robust_set(scenario, spread: float = 0.1, names=None, *, samples: int = 1024,
                seed: int = 0, method: str = "sobol") -> RobustSet:  # fmt: skip
     """Linearised stability of ``scenario`` over the box ``p * (1 + spread * [-1, 1])`` of
     the plant parameters ``names`` (default: all with a nonzero value).

@@ -10,115 +10,22 @@ progress bar goes to stderr.  An unstable run is a row with ``stable=false``, ne
 from __future__ import annotations
 
 import contextlib
-import itertools
-import math
 import os
 import sys
 import time
-from dataclasses import dataclass, field
-
-import numpy as np
+from dataclasses import dataclass
 
 from .. import _csv
 from .._files import check_target, temp_prefix
 from ..loop.arrays import build
 from ..loop.budget import check_sweep
 from ..simulation.engines import ENGINES, run_batch, simulate
+from .points import SweepPoint, beta_grid, grid_points, monte_carlo_points, parse_range  # noqa: F401
 
-__all__ = [
-    "InProcess",
-    "SweepJob",
-    "SweepPoint",
-    "default_chunk",
-    "beta_grid",
-    "grid_points",
-    "monte_carlo_points",
-    "parse_range",
-    "run_sweep",
-]
+__all__ = ["InProcess", "SweepJob", "default_chunk", "point_scenario", "run_sweep"]
 
 BASE_COLUMNS = ("scheme", "beta_scale")
 RESULT_COLUMNS = ("stable", "status", "t_end", "spectral_abscissa", "tracked")
-
-
-@dataclass(frozen=True)
-class SweepPoint:
-    """One run of a sweep: scheme (``None``: as the scenario has it), beta scale of every
-    channel, and plant-parameter overrides by name."""
-
-    scheme: str | None
-    beta_scale: float
-    params: dict = field(default_factory=dict)
-    sample: int = -1  # Monte Carlo sample index (-1: grid point)
-
-
-def parse_range(text: str, name: str = "range") -> np.ndarray:
-    """``START:STOP:NUM`` (inclusive, NUM >= 1) or a single number, as an array."""
-    parts = text.split(":")
-    try:
-        if len(parts) == 1:
-            return np.array([float(parts[0])])
-        if len(parts) != 3:
-            raise ValueError
-        a, b, n = float(parts[0]), float(parts[1]), int(parts[2])
-    except ValueError:
-        raise ValueError(f"{name} must be START:STOP:NUM or a number (got {text!r})") from None
-    if n < 1 or not (math.isfinite(a) and math.isfinite(b)):
-        raise ValueError(f"{name}: NUM must be >= 1 and START, STOP finite (got {text!r})")
-    return np.linspace(a, b, n)
-
-
-def beta_grid(start=0.5, stop=1.5, num=21) -> np.ndarray:
-    """The beta scales of eq 35 (SPEC: 21 points from 0.5 to 1.5)."""
-    return np.linspace(start, stop, num)
-
-
-def grid_points(schemes, beta_scales, params: dict | None = None, plant=None) -> list[SweepPoint]:
-    """Cartesian product of schemes, beta scales and plant-parameter values (checked against
-    ``plant``'s parameter names when given)."""
-    params = params or {}
-    if plant is not None:
-        for name in params:
-            plant.param_index(name)
-    names = list(params)
-    check_sweep(len(schemes) * len(beta_scales) * math.prod(len(params[n]) for n in names))
-    pts = []
-    for scheme in schemes:
-        for combo in itertools.product(*(params[n] for n in names)):
-            for b in beta_scales:
-                pts.append(
-                    SweepPoint(scheme, float(b), dict(zip(names, map(float, combo), strict=True)))
-                )
-    return pts
-
-
-def monte_carlo_points(
-    schemes, beta_scales, n: int, seed: int, spread: float, names, nominal: dict
-) -> list[SweepPoint]:
-    """``n`` random plants: each parameter of ``names`` times ``1 + spread * U(-1, 1)``
-    around ``nominal`` (``name -> value``).
-
-    The same ``n`` plants are used for every scheme and beta scale (paired comparison).
-    """
-    if n < 1:
-        raise ValueError(f"monte-carlo N must be >= 1 (got {n})")
-    if not 0 < spread < 1:
-        raise ValueError(f"spread must be in (0, 1) (got {spread})")
-    check_sweep(len(schemes) * len(beta_scales) * n)  # before the points exist
-    names = list(names)
-    for name in names:
-        if name not in nominal:
-            raise ValueError(f"unknown plant parameter {name!r}; known: {', '.join(nominal)}")
-    rng = np.random.default_rng(seed)
-    factors = 1.0 + spread * rng.uniform(-1.0, 1.0, (n, len(names)))
-    base = nominal
-    pts = []
-    for scheme in schemes:
-        for b in beta_scales:
-            for i in range(n):
-                crane = {nm: base[nm] * factors[i, j] for j, nm in enumerate(names)}
-                pts.append(SweepPoint(scheme, float(b), crane, sample=i))
-    return pts
 
 
 class Progress:
@@ -233,7 +140,13 @@ class SweepJob:
             _name_plant_error(self.scenario, points, results, self.rtol, self.atol)
         else:
             results = [
-                simulate(point_scenario(self.scenario, p), "reference", False, self.rtol, self.atol)
+                simulate(
+                    point_scenario(self.scenario, p),
+                    "reference",
+                    False,
+                    rtol=self.rtol,
+                    atol=self.atol,
+                )
                 for p in points
             ]
         pairs = zip(points, results, strict=True)
@@ -393,6 +306,6 @@ def _fast_batch(scenario, points, rtol, atol):
     for scheme in dict.fromkeys(p.scheme for p in points):
         idx = [i for i, p in enumerate(points) if p.scheme == scheme]
         setups = [build(point_scenario(scenario, points[i])) for i in idx]
-        for i, r in zip(idx, run_batch(setups, False, rtol, atol), strict=True):
+        for i, r in zip(idx, run_batch(setups, False, rtol, atol=atol), strict=True):
             out[i] = r
     return out

@@ -136,7 +136,7 @@ def tune(scenario, settings: TuneSettings = TuneSettings(), progress=None) -> Tu
             sc = _with(scenario, tunings)
             res = simulate(sc, "fast", record=False)
             ise = {n: res.ISE(n) for n in sc.channel_names} if res.stable else None
-            frac = robust_set(sc, s.spread, names, samples, seed).stable_fraction
+            frac = robust_set(sc, s.spread, names, samples=samples, seed=seed).stable_fraction
         except ValueError:  # a design the channel refuses (e.g. an unreachable rest)
             return None, 0.0
         return ise, frac
@@ -178,7 +178,7 @@ def tune(scenario, settings: TuneSettings = TuneSettings(), progress=None) -> Tu
                       time.perf_counter() - t0)  # fmt: skip
 
 
-def tuned_config(path: str, kind: str, sc, tunings) -> str:
+def tuned_config(path: str, kind: str, sc, *, tunings) -> str:
     """The config file at ``path`` with every channel's ``(wn, zeta, eps)`` replaced by
     ``tunings`` (TOML text; ``kind``: "generic" or "crane", the file's dialect; ``sc``: its
     scenario).  A plant file is named by its absolute path, so the result runs from anywhere."""

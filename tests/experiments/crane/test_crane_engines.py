@@ -86,15 +86,19 @@ def test_sweep_rows_csv_and_grids(tmp_path):
     ref = crane_sweep(Scenario(), pts[:1], engine="reference", progress=False)
     assert ref[0]["ISE_y1"] == pytest.approx(rows[0]["ISE_y1"], rel=1e-5)
     nominal = Scenario().crane.as_dict()
-    mc = monte_carlo_points(["dob_adrc"], [1.0], 3, 1, 0.1, ["M", "k"], nominal)
+    mc = monte_carlo_points(
+        ["dob_adrc"], [1.0], 3, seed=1, spread=0.1, names=["M", "k"], nominal=nominal
+    )
     assert len(mc) == 3 and all(0.9 * 400 <= p.params["M"] <= 1.1 * 400 for p in mc)
-    assert mc == monte_carlo_points(["dob_adrc"], [1.0], 3, 1, 0.1, ["M", "k"], nominal)
+    assert mc == monte_carlo_points(
+        ["dob_adrc"], [1.0], 3, seed=1, spread=0.1, names=["M", "k"], nominal=nominal
+    )
     np.testing.assert_allclose(parse_range("0.5:1.5:3"), [0.5, 1.0, 1.5])
     for bad in ("1:2", "a:b:c", "1:2:0"):
         with pytest.raises(ValueError):
             parse_range(bad)
     with pytest.raises(ValueError, match="unknown plant parameter"):
-        grid_points(["dob_adrc"], [1.0], {"mass": [1.0]}, Scenario().plant())
+        grid_points(["dob_adrc"], [1.0], {"mass": [1.0]}, plant=Scenario().plant())
 
 
 @pytest.mark.parametrize("scheme", ["roeso_adrc", "dob_adrc"])
@@ -155,7 +159,9 @@ def test_batch_results_do_not_depend_on_batch_size_chunks_or_threads():
 
     base = Scenario(T=7.0).to_scenario()
     nominal = dict(zip(base.plant.param_names, base.plant_params(), strict=True))
-    pts = monte_carlo_points(("roeso_adrc", "dob_adrc"), [1.0], 6, 5, 0.1, ["m2", "k"], nominal)
+    pts = monte_carlo_points(
+        ("roeso_adrc", "dob_adrc"), [1.0], 6, seed=5, spread=0.1, names=["m2", "k"], nominal=nominal
+    )
 
     def key(results):
         return [(r.status, r.n_rhs, r.final_state.tobytes()) for r in results]

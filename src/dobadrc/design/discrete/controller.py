@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..._validation import check_positive
+from ..._vocabulary import DISCRETIZATIONS, EMULATIONS
 from ..linear import LinearSystem
 from .sample_step import run_samples, sample_bounds, sample_step, solve_limited
 
@@ -42,8 +43,6 @@ __all__ = [
     "discretize",
     "solve_limited",
 ]
-
-DISCRETIZATIONS = ("zoh", "tustin", "euler", "direct")
 
 
 @dataclass(frozen=True)
@@ -99,7 +98,7 @@ def _check_ts(Ts) -> float:
 
 
 def discretize(
-    sys: LinearSystem, Ts: float, method: str = "zoh", prewarp: float | None = None
+    sys: LinearSystem, Ts: float, method: str = "zoh", *, prewarp: float | None = None
 ) -> DiscreteSystem:
     """Discretise a continuous :class:`LinearSystem` (all inputs treated alike).
 
@@ -118,7 +117,7 @@ def discretize(
     DiscreteSystem
     """
     Ts = _check_ts(Ts)
-    if method not in ("zoh", "tustin", "euler"):
+    if method not in EMULATIONS:
         raise ValueError(
             f"method must be one of zoh, tustin, euler (got {method!r}); "
             "use direct_design for 'direct'"
@@ -201,8 +200,8 @@ class DiscreteController:
 
     Examples
     --------
-    >>> from dobadrc.design import ROESOADRC, discretize_controller, tuning_from_bandwidth
-    >>> c = ROESOADRC(2, 1.0, tuning_from_bandwidth(2, 1.0, 1.0, 0.5))
+    >>> from dobadrc.design import ROESOADRC, discretize_controller, tuning_from_paper
+    >>> c = ROESOADRC(2, 1.0, tuning_from_paper(2, 1.0, 1.0, eps=0.5))
     >>> dc = DiscreteController(discretize_controller(c, 0.01, "zoh"))
     >>> bool(abs(dc.step(0.1) - dc.system.D[0, 0] * 0.1) < 1e-12)
     True
@@ -274,7 +273,7 @@ class DiscreteController:
         self.u_prev = self.pending = float(u0)
 
     def step(
-        self, e: float, u_applied: float | None = None, u_min=-math.inf, u_max=math.inf
+        self, e: float, u_applied: float | None = None, u_min=-math.inf, *, u_max=math.inf
     ) -> float:
         """One sample: returns the command ``u_cmd,k`` and updates the state.
 

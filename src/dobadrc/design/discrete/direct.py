@@ -14,13 +14,12 @@ import math
 
 import numpy as np
 
+from ..._vocabulary import DIRECT_SCHEMES
 from ..dob import compose_dob_adrc
 from ..linear import LinearSystem
 from .controller import DISCRETIZATIONS, DiscreteSystem, _check_ts, chain_zoh, discretize
 
 __all__ = ["direct_design", "discretize_controller"]
-
-DIRECT_SCHEMES = ("roeso_adrc", "dob_adrc", "leso_adrc")
 
 
 def _mapped_roots(p: np.ndarray, Ts: float) -> np.ndarray:
@@ -81,7 +80,7 @@ def _discrete_roeso(n: int, beta: float, p_o: np.ndarray, p_c: np.ndarray, Ts: f
 
 
 def direct_design(
-    scheme: str, n: int, beta: float, tuning, Ts: float, inner_observer_input: str = "v"
+    scheme: str, n: int, beta: float, *, tuning, Ts: float, inner_observer_input: str = "v"
 ) -> DiscreteSystem:
     """A discrete-time ROESO-ADRC, DOB+ADRC or LESO-ADRC designed in the z-domain.
 
@@ -149,7 +148,7 @@ def direct_design(
         LinearSystem(F, Bo, Co[-1:], Do[-1:], ("e", "u_applied"), ("z",)),
         LinearSystem(roeso.Phi, roeso.Gamma, roeso.C, roeso.D, roeso.inputs, roeso.outputs),
         beta,
-        inner_observer_input,
+        wiring=inner_observer_input,
     )
     return DiscreteSystem(
         lin.A, lin.B, lin.C, lin.D, Ts, lin.inputs, lin.outputs, name="dob_adrc_direct"
@@ -188,7 +187,7 @@ def _direct_leso(n: int, beta: float, p_o: np.ndarray, p_c: np.ndarray, Ts: floa
 
 
 def discretize_controller(
-    controller, Ts: float, method: str = "zoh", prewarp: float | None = None
+    controller, Ts: float, method: str = "zoh", *, prewarp: float | None = None
 ) -> DiscreteSystem:
     """Discretise a design object as a whole (DOB+ADRC: DO and inner ADRC together).
 
@@ -208,8 +207,8 @@ def discretize_controller(
             controller.scheme,
             controller.n,
             controller.beta,
-            controller.tuning,
-            Ts,
-            getattr(controller, "inner_observer_input", "v"),
+            tuning=controller.tuning,
+            Ts=Ts,
+            inner_observer_input=getattr(controller, "inner_observer_input", "v"),
         )
-    return discretize(controller.system(), Ts, method, prewarp)
+    return discretize(controller.system(), Ts, method, prewarp=prewarp)

@@ -25,13 +25,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..._vocabulary import SCHEMES as ALL_SCHEMES
 from ...simulation import simulate
 from ...studies import grid_points, run_sweep
 from .cases import CASES, case_by_name
 
 __all__ = ["CompareSettings", "Variant", "compare", "variants", "beta_interval"]
 
-SCHEMES = ("roeso_adrc", "dob_adrc", "leso_adrc", "pid")
+SCHEMES = ALL_SCHEMES
 COLUMNS = (
     "plant", "scheme", "variant", "sample_time", "limited", "channel", "input", "order",
     "ISE", "IAE", "rms_input", "peak_input", "limit", "status", "stable", "beta_min_stable",

@@ -107,6 +107,7 @@ def reproduce(
     out_dir: str,
     scenario: CraneScenario | None = None,
     sweep: bool = True,
+    *,
     sweep_points: int = 21,
     engine: str = "fast",
     progress: bool = True,
@@ -146,7 +147,7 @@ def reproduce(
     """
     from ...analysis import fig2
     from ...analysis.noise import noise_figure
-    from ...design import tuning_from_bandwidth
+    from ...design import tuning_from_paper
 
     scenario = scenario or CraneScenario()
     if int(sweep_points) != sweep_points or sweep_points < 1:
@@ -168,7 +169,7 @@ def reproduce(
             bad = [f"{s}: {nominal[s].status}" for s in SCHEMES if not nominal[s].completed]
             log("nominal runs done; not completed (" + "; ".join(bad or ["tight run"]) + ")")
         _savefig(fig2(), os.path.join(tmp, "fig2_bode.png"))
-        _savefig(noise_figure(4, 1.0, tuning_from_bandwidth(4, 1.0, 1.0, 0.2)),
+        _savefig(noise_figure(4, 1.0, tuning_from_paper(4, 1.0, 1.0, eps=0.2)),
                  os.path.join(tmp, "fig2_noise.png"))  # fmt: skip
         _savefig(
             plot_channels([nominal[s] for s in SCHEMES], [SCHEME_LABELS[s] for s in SCHEMES]),

@@ -5,13 +5,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..._vocabulary import PAPER_SCHEMES
 from ...plants.crane import end_effector
 from ...simulation import simulate
 from .scenario import CraneScenario
 
 __all__ = ["SCHEME_LABELS", "SCHEMES", "crane_record", "end_effector_error", "simulate_crane"]
 
-SCHEMES = ("roeso_adrc", "dob_adrc")
+SCHEMES = PAPER_SCHEMES
 SCHEME_LABELS = {"roeso_adrc": "ROESO-ADRC", "dob_adrc": "DOB+ADRC"}
 
 
@@ -19,6 +20,7 @@ def simulate_crane(
     scenario: CraneScenario | None = None,
     scheme: str = "dob_adrc",
     engine: str = "fast",
+    *,
     record: bool = True,
     rtol=None,
     atol=None,
@@ -26,7 +28,7 @@ def simulate_crane(
 ):
     """One run of the crane experiment (``crane`` overrides the simulated parameters)."""
     sc = scenario or CraneScenario()
-    return simulate(sc.to_scenario(scheme, crane), engine, record, rtol, atol)
+    return simulate(sc.to_scenario(scheme, crane), engine, record, rtol=rtol, atol=atol)
 
 
 def end_effector_error(res, scenario: CraneScenario) -> float:

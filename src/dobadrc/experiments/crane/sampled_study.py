@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..._vocabulary import PAPER_SCHEMES
 from ...design import DISCRETIZATIONS
 from ...loop import build
 from ...loop.stability import spectral_abscissa
@@ -20,13 +21,14 @@ from .scenario import CraneScenario
 __all__ = ["STUDY_TS", "instability_onset", "plot_sampled_study", "sampled_study", "study_table"]
 
 STUDY_TS = (0.5e-3, 1e-3, 2e-3, 5e-3)
-SCHEMES = ("roeso_adrc", "dob_adrc")
+SCHEMES = PAPER_SCHEMES
 
 
 def instability_onset(
     scenario: CraneScenario,
     scheme: str,
     method: str,
+    *,
     lo: float = 1e-4,
     hi: float = 0.1,
     points_per_decade: int = 60,
@@ -59,6 +61,7 @@ def sampled_study(
     scenario: CraneScenario | None = None,
     sample_times=STUDY_TS,
     methods=DISCRETIZATIONS,
+    *,
     schemes=SCHEMES,
 ) -> dict:
     """ISE change against the continuous design, and where each sampled loop goes unstable.

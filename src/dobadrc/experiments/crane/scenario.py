@@ -54,7 +54,7 @@ from dataclasses import asdict, astuple, dataclass, field, replace
 
 import numpy as np
 
-from ...design import DISCRETIZATIONS, tuning_from_bandwidth
+from ...design import DISCRETIZATIONS, tuning_from_paper
 from ...disturbances import SineDisturbance, SpecWaveform, TabulatedDisturbance
 from ...loop import Channel, Scenario, SolverSettings
 from ...loop.scenario import DEFAULT_DISCRETIZATION
@@ -88,7 +88,7 @@ class ChannelTuning:
 
 @functools.lru_cache(maxsize=256)
 def _tuning(n, wn, zeta, eps, eps_on):
-    return tuning_from_bandwidth(n, wn, zeta, eps, eps_on)
+    return tuning_from_paper(n, wn, zeta, eps=eps, eps_on=eps_on)
 
 
 def _doc(text):
@@ -358,7 +358,7 @@ def nominal_model(nominal: CraneParams, target: tuple):
 
 @functools.lru_cache(maxsize=64)
 def _plant(crane, motors, nominal, target):
-    return crane_plant(crane, motors, nominal, target)
+    return crane_plant(crane, motors, nominal, target=target)
 
 
 def _is_pair(value) -> bool:

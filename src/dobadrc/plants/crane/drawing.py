@@ -9,7 +9,7 @@ from .equations import P_L1, P_L2, CraneParams, end_effector
 __all__ = ["draw_crane", "plot_poses"]
 
 
-def draw_crane(ax, params: CraneParams, q, color="tab:blue", label=None, alpha=1.0):
+def draw_crane(ax, params: CraneParams, q, *, color="tab:blue", label=None, alpha=1.0):
     """Draw cart, both links and the end effector for the pose ``q = (x, th1, th2)`` [m, rad]."""
     p = params.to_array()
     x, th1, th2 = (float(v) for v in q)
@@ -25,7 +25,7 @@ def draw_crane(ax, params: CraneParams, q, color="tab:blue", label=None, alpha=1
     return ax
 
 
-def plot_poses(params: CraneParams, poses, labels, target=None):
+def plot_poses(params: CraneParams, poses, labels, *, target=None):
     """Figure with the crane drawn at each pose; ``target`` marks the desired end effector."""
     import matplotlib.pyplot as plt
 

@@ -127,6 +127,7 @@ def crane_plant(
     params: CraneParams | None = None,
     motors: int = 1,
     nominal: CraneParams | None = None,
+    *,
     target=(2.5, 2.5),
 ) -> Plant:
     """The flexible crane with its motor model, outputs the nominal flat outputs.

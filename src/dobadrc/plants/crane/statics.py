@@ -114,7 +114,7 @@ def input_gains(params: CraneParams) -> dict:
 
 
 # ------------------------------------------------------------------ rest poses
-def rest_pose(params: CraneParams, X: float, Y: float, x_ref: float = 0.0) -> np.ndarray:
+def rest_pose(params: CraneParams, X: float, Y: float, *, x_ref: float = 0.0) -> np.ndarray:
     """The rest pose ``(x, th1, th2)`` with end effector at ``(X, Y)``.
 
     Three conditions (SPEC section 2): ``X``, ``Y`` and the static balance of the unactuated

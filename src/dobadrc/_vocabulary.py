@@ -1,0 +1,17 @@
+"""The names of the schemes and discretisations, written once; the library and the command
+line read them from here (no numpy: the command line builds its parser before anything heavy
+is imported)."""
+
+#: every controller scheme: ROESO-ADRC (eq 3, 7, 10), DOB+ADRC (eq 13-15), the full-order
+#: linear ADRC and the filtered PID baselines
+SCHEMES = ("roeso_adrc", "dob_adrc", "leso_adrc", "pid")
+#: the paper's two schemes (its crane experiment compares them)
+PAPER_SCHEMES = ("roeso_adrc", "dob_adrc")
+#: the schemes with a direct z-domain design
+DIRECT_SCHEMES = ("roeso_adrc", "dob_adrc", "leso_adrc")
+#: every discretisation of a sampled-data controller
+DISCRETIZATIONS = ("zoh", "tustin", "euler", "direct")
+#: the discretisations that emulate a continuous design
+EMULATIONS = ("zoh", "tustin", "euler")
+#: the default discretisation (closest to the continuous design on the crane)
+DEFAULT_DISCRETIZATION = "tustin"
