@@ -90,3 +90,38 @@ def test_leso_with_gao_bandwidths_runs_the_design_it_names(tmp_path):
     ch = Channel(0, 0, controller=c, reference=ConstantReference(0.2))
     ref = simulate(Scenario(pendulum(), [ch], t_final=2.0))
     assert got["channels"]["th"]["ISE"] == pytest.approx(ref.ISE(0), rel=1e-12)
+
+
+def test_the_run_folder_holds_the_complete_config_that_repeats_it(tmp_path, capsys, monkeypatch):
+    # a Python-file plant (relative path), a sampled channel with a default discretisation and
+    # --scheme: DIR/config.toml, run from another folder, is the same run to the last bit
+    import json
+    import os
+
+    from dobadrc._toml import read_toml
+
+    src = tmp_path / "src"
+    src.mkdir()
+    (src / "plant.py").write_text(
+        "import numpy as np\n"
+        "def f(t, x, u, p):\n    return np.array([x[1], (u[0] - p[1] * x[1]) / p[0]])\n"
+        "def h(t, x, u, p):\n    return np.array([x[0]])\n"
+    )
+    (src / "loop.toml").write_text(
+        't_final = 2.0\n[plant]\nkind = "python"\nfile = "plant.py"\nrhs = "f"\noutput = "h"\n'
+        "x0 = [0.0, 0.0]\n[plant.params]\nJ = 0.2\nb = 0.05\n[[channel]]\noutput = 0\n"
+        "input = 0\norder = 2\nbeta = 5.0\nwn = 4.0\nzeta = 1.0\neps = 0.25\n"
+        'sample_time = 0.01\n[channel.reference]\nkind = "constant"\nvalue = 0.3\n'
+    )
+    first, again = tmp_path / "first", tmp_path / "again"
+    assert main(["run", str(src / "loop.toml"), "--out", str(first), "--scheme", "roeso_adrc"]) == 0
+    summary = json.loads((first / "summary.json").read_text())
+    written = read_toml(str(first / "config.toml"))
+    assert summary["config"] == written
+    ch = written["channel"][0]
+    assert (ch["scheme"], ch["sample_time"], ch["discretization"]) == ("roeso_adrc", 0.01, "tustin")
+    assert written["solver"]["rtol"] == 1e-8 and os.path.isabs(written["plant"]["file"])
+    monkeypatch.chdir(tmp_path)  # another working folder: the rerun must not depend on it
+    assert main(["run", str(first / "config.toml"), "--out", str(again)]) == 0
+    assert (again / "signals.csv").read_bytes() == (first / "signals.csv").read_bytes()
+    capsys.readouterr()

@@ -42,13 +42,16 @@ def _run(args):
         print(f"dobadrc: warning: {w.message}", file=sys.stderr)
     if args.scheme:
         sc = sc.with_scheme(args.scheme)
-    with output_folder(args.out, ("signals.csv", "run.png", "summary.json")) as tmp:
+    with output_folder(args.out, ("signals.csv", "run.png", "summary.json", "config.toml")) as tmp:
         return _write_run(args, sc, tmp)
 
 
 def _write_run(args, sc, tmp):
-    """Simulate ``sc`` and write the three files of ``dobadrc run`` into the partial folder
-    ``tmp`` (moved into ``args.out`` when all three are written)."""
+    """Simulate ``sc`` and write the files of ``dobadrc run`` into the partial folder ``tmp``
+    (moved into ``args.out`` when all are written): ``config.toml`` is the run's complete
+    config, so ``dobadrc run DIR/config.toml`` repeats it."""
+    from .._toml import dumps
+    from ..config.resolve import resolved_config
     from ..simulation import simulate
 
     pil = None
@@ -71,6 +74,8 @@ def _write_run(args, sc, tmp):
         summary["processor_in_the_loop"] = pil
     summary["t_final"] = sc.t_final
     summary["plant"] = sc.plant.name
+    summary["config"] = resolved_config(args.config, sc)  # DIR/config.toml reruns this run
+    write_text(os.path.join(tmp, "config.toml"), dumps(summary["config"]))
     write_text(os.path.join(tmp, "signals.csv"), res.to_csv())
     save_figure(res.plot(), os.path.join(tmp, "run.png"))
     write_text(os.path.join(tmp, "summary.json"), json.dumps(json_safe(summary), indent=2))
