@@ -70,3 +70,30 @@ def test_commands_reading_an_old_file_say_once_how_to_rewrite_it(capsys, tmp_pat
     err = capsys.readouterr().err
     assert err.count("is a crane scenario file, the old format") == 1
     assert f"dobadrc config upgrade {old} > NEW.toml" in err
+
+
+def test_reproduce_reads_the_crane_preset_and_an_edited_one(tmp_path):
+    # the inverse of the experiment's translation: the preset is CraneScenario() itself, and an
+    # edited one (another target, sampled, voltage limits, another tuning) is that scenario
+    from dobadrc.experiments.crane.from_config import crane_scenario_from_config
+
+    sc, scheme = crane_scenario_from_config(read_toml(str(preset_path("crane"))))
+    assert (sc, scheme) == (CraneScenario(), "dob_adrc")
+    from dobadrc.experiments.crane import ChannelTuning
+
+    want = CraneScenario(target=(2.0, 2.2), disturbance="voltage", sample_time=0.002,
+                         voltage_limit=(700.0, 9.0), y1=ChannelTuning(5.0, 1.0, 0.2))  # fmt: skip
+    got, scheme = crane_scenario_from_config(crane_config(want, "roeso_adrc"))
+    assert scheme == "roeso_adrc"
+    assert got.target == pytest.approx(want.target, abs=1e-9)
+    assert got.replace(target=want.target) == want
+
+
+def test_reproduce_refuses_a_config_that_is_not_the_experiment(tmp_path, capsys):
+    data = preset_path("crane").read_text().replace("t0 = 1.0", "t0 = 1.5", 1)  # y1 only
+    (tmp_path / "odd.toml").write_text(data)
+    assert main(["reproduce", "--config", str(tmp_path / "odd.toml"), "--out",
+                 str(tmp_path / "o"), "--no-sweep"]) == 2  # fmt: skip
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "not the crane experiment (it differs at channel[1]" in err[0], err
+    assert not (tmp_path / "o").exists()

@@ -119,16 +119,19 @@ def test_interrupt_turned_into_a_library_error_is_an_interrupt(monkeypatch, caps
         cli_main.main([])
 
 
-def _timed(argv, signals_at, **kw):
+def _timed(argv, signals_at, ready=False, **kw):
     """Run ``argv`` (SIGINT's default action, as a terminal gives it), send SIGINT at each of
-    ``signals_at`` seconds after start; return the process, its stderr and how long after the
-    first signal it ended."""
+    ``signals_at`` seconds after start (``ready``: after the child's first line on stdout, so
+    that a loaded machine's slow start does not move the signal into the imports); return the
+    process, its stderr and how long after the first signal it ended."""
     import signal
     import subprocess
     import time
 
     p = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                          preexec_fn=_sigint_default, **kw)  # fmt: skip
+    if ready:
+        p.stdout.readline()
     t0 = time.monotonic()
     for at in signals_at:
         time.sleep(max(0.0, t0 + at - time.monotonic()))
@@ -174,6 +177,7 @@ import argparse, importlib, sys, time
 cli_main = importlib.import_module("dobadrc.cli.main")
 
 def command(args):
+    print("ready", flush=True)
     try:
         time.sleep(30)
     finally:
@@ -197,7 +201,8 @@ def test_second_ctrl_c_ends_at_once_and_a_slow_cleanup_is_cut_short(second):
 
     from dobadrc._console import GRACE_S
 
-    p, err, after = _timed([sys.executable, "-c", _SLOW_CLEANUP], [1.5, 1.7] if second else [1.5])
+    p, err, after = _timed([sys.executable, "-c", _SLOW_CLEANUP], [0.5, 0.7] if second else [0.5],
+                           ready=True)  # fmt: skip
     assert (p.returncode, err) == (130, "dobadrc: interrupted\n")
     if second:
         assert after < 0.2 + 0.5 * GRACE_S, after

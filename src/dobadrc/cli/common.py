@@ -167,8 +167,14 @@ def param_names(text: str | None, scenario, kind: str):
     return None
 
 
+#: notes for the end of a command that succeeds (an error stays one line)
+NOTES: list = []
+
+
 def old_format_note(path: str) -> None:
-    """Say once, on stderr, that ``path`` is an old crane scenario file and how to rewrite it."""
-    print(f"dobadrc: note: {path} is a crane scenario file, the old format (read for this "
-          f"release); rewrite it with: dobadrc config upgrade {path} > NEW.toml",
-          file=sys.stderr)  # fmt: skip
+    """Say once, after the command succeeds, that ``path`` is an old crane scenario file and how
+    to rewrite it."""
+    note = (f"dobadrc: note: {path} is a crane scenario file, the old format (read for this "
+            f"release); rewrite it with: dobadrc config upgrade {path} > NEW.toml")  # fmt: skip
+    if note not in NOTES:
+        NOTES.append(note)

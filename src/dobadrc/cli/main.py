@@ -13,7 +13,7 @@ import sys
 from .. import _console, _files
 from .analysis import add_bode, add_discrete
 from .app import add_app
-from .common import Parser, UsageError
+from .common import NOTES, Parser, UsageError
 from .compare import add_compare
 from .config import add_config
 from .crane import add_crane
@@ -76,13 +76,18 @@ def main(argv=None) -> int:
     try:
         args = build_parser().parse_args(argv)
         read = [getattr(args, k, None) for k in ("config", "path", "store")]
+        NOTES.clear()
         with _files.inputs(read):  # no writer of this command replaces what it reads
             if getattr(args, "allow_large", False):
                 from ..loop import allow_large
 
                 with allow_large():
-                    return int(args.func(args) or 0)
-            return int(args.func(args) or 0)
+                    code = int(args.func(args) or 0)
+            else:
+                code = int(args.func(args) or 0)
+        for note in NOTES if code == 0 else ():
+            print(note, file=sys.stderr)
+        return code
     except BrokenPipeError:
         raise  # the console script ends quietly (dobadrc._console)
     except KeyboardInterrupt:

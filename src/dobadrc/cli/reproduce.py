@@ -5,17 +5,28 @@ from __future__ import annotations
 import sys
 
 from .._vocabulary import DISCRETIZATIONS, PAPER_SCHEMES
-from .common import UsageError, pair
+from .common import UsageError, old_format_note, pair
 from .export_c import add_pil_options, pil_real
 
 __all__ = ["add_reproduce", "add_sampling_options", "scenario_from_args"]
 
 
 def scenario_from_args(args):
-    """The crane scenario from ``--config`` and the command-line overrides."""
+    """The crane scenario from ``--config`` (a crane config of the one format, or an old
+    crane scenario file) and the command-line overrides."""
+    from ..config.parser import is_generic_config
     from ..experiments.crane import CraneScenario, load_scenario
+    from ..experiments.crane.from_config import crane_scenario_from_config
 
-    sc = load_scenario(args.config) if args.config else CraneScenario()
+    if not args.config:
+        sc = CraneScenario()
+    elif is_generic_config(args.config):  # the one format (dobadrc config show crane)
+        from .._toml import read_toml
+
+        sc = crane_scenario_from_config(read_toml(args.config))[0]
+    else:
+        sc = load_scenario(args.config)
+        old_format_note(args.config)
     changes = {}
     if getattr(args, "disturbance", None):
         changes["disturbance"] = args.disturbance

@@ -168,10 +168,6 @@ def _run_sweep(args):
 
         crane_sc = scenario_from_args(args)
         scenario = crane_sc.to_scenario()
-        if args.config:
-            from .common import old_format_note
-
-            old_format_note(args.config)
         meta = {"scenario": crane_sc.to_dict()}
         physical = list(UNCERTAIN_PARAMS)
     plant = scenario.plant
