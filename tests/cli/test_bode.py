@@ -1,6 +1,5 @@
 """`dobadrc bode`: CSV contract, table, PNG and one-line errors with exit status 2."""
 
-import csv
 import subprocess
 import sys
 
@@ -11,6 +10,7 @@ import sympy as sp
 from dobadrc.cli import main
 from dobadrc.cli.analysis import BODE_COLUMNS
 from dobadrc.design import tuning_from_paper
+from tests.csv_readback import assert_reads_back
 from tests.design.test_sympy_derivation import sympy_roeso_C
 
 
@@ -34,7 +34,7 @@ def test_csv_columns_and_values(tmp_path):
         ]
     )
     assert rc == 0
-    rows = list(csv.DictReader(path.open()))
+    rows = assert_reads_back(path)  # csv and pandas agree
     assert (
         tuple(rows[0].keys())
         == BODE_COLUMNS

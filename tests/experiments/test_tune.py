@@ -13,6 +13,7 @@ from dobadrc._toml import dumps
 from dobadrc.cli import main
 from dobadrc.config.parser import load_config
 from dobadrc.studies.tune import pareto_front
+from tests.csv_readback import assert_reads_back
 
 from ..configs import PENDULUM
 
@@ -68,3 +69,4 @@ def test_tuned_config_claim_holds_in_an_independent_monte_carlo(tmp_path, capsys
     assert 0.8 <= p < 1.0 and claim["stable_fraction_start"] < 0.8  # a real trade-off
     assert (out / "pareto.png").stat().st_size > 10_000
     assert (out / "pareto.csv").read_text().startswith("stable_fraction,ise_relative")
+    assert len(assert_reads_back(out / "pareto.csv")) >= 2  # csv and pandas agree

@@ -17,6 +17,7 @@ import pytest
 
 from dobadrc.cli import main
 from dobadrc.experiments.compare import COLUMNS, CompareSettings, beta_interval
+from tests.csv_readback import assert_reads_back
 
 PINS = Path(__file__).parents[2] / "data" / "compare_pins.csv"
 NUMBERS = ("ISE", "IAE", "rms_input", "peak_input", "limit")
@@ -34,7 +35,7 @@ def _rows(path):
 
 
 def test_table_matches_the_pins(full_run):
-    got, pins = _rows(full_run / "compare.csv"), _rows(PINS)
+    got, pins = assert_reads_back(full_run / "compare.csv"), _rows(PINS)  # csv and pandas agree
     assert tuple(got[0]) == COLUMNS
     key = ("plant", "scheme", "variant", "channel")
     assert [tuple(r[k] for k in key) for r in got] == [tuple(r[k] for k in key) for r in pins]
