@@ -102,28 +102,39 @@ def baseline_package(rev: str) -> str:
     return name
 
 
+def _first(package: str, attr: str, *modules: str):
+    """``attr`` from the first of ``modules`` (under ``package``) that has it: the baseline
+    keeps the layout of its commit, today's package has its own."""
+    for mod in modules:
+        try:
+            return getattr(importlib.import_module(f"{package}.{mod}"), attr)
+        except (ImportError, AttributeError):
+            continue
+    raise ImportError(f"{package}: no {attr} in {', '.join(modules)}")
+
+
 class Engine:
     """One version of the package: its crane Monte Carlo and its sweep."""
 
     def __init__(self, package: str, runs: int):
         self.name = package
         crane_mod = importlib.import_module(f"{package}.experiments.crane")
-        sim = importlib.import_module(f"{package}.simulation")
         self.sweep = importlib.import_module(f"{package}.experiments.crane.reproduce").crane_sweep
-        names = importlib.import_module(f"{package}.plants.crane_plant").UNCERTAIN_PARAMS
+        names = _first(package, "UNCERTAIN_PARAMS", "plants.crane.plant", "plants.crane_plant")
+        monte_carlo_points = _first(package, "monte_carlo_points", "studies", "simulation")
+        build = _first(package, "build", "loop", "simulation")
         self.crane = crane_mod.CraneScenario()
         sc = self.crane.to_scenario()
         nominal = dict(zip(sc.plant.param_names, sc.plant_params(), strict=True))
         schemes = ["roeso_adrc", "dob_adrc"]
-        self.points = sim.monte_carlo_points(
+        self.points = monte_carlo_points(
             schemes, [1.0], runs // 2, seed=0, spread=0.1, names=names, nominal=nominal
         )
         self.sweep(self.crane, self.points[:4], progress=False)  # compile or load the kernel
-        point_scenario = importlib.import_module(f"{package}.simulation.sweep").point_scenario
+        point_scenario = _first(package, "point_scenario", "studies.sweep", "simulation.sweep")
         self.run_batch = importlib.import_module(f"{package}.simulation.engines").run_batch
         self.batches = [  # packed once: the batch path alone is timed on these
-            [sim.build(point_scenario(sc, p)) for p in self.points if p.scheme == s]
-            for s in schemes
+            [build(point_scenario(sc, p)) for p in self.points if p.scheme == s] for s in schemes
         ]
 
     def run(self):

@@ -212,7 +212,7 @@ def test_readme_example_runs_and_prints_its_verdicts(tmp_path):
     assert out.returncode == 0, out.stderr
     stable, tracked, ise = out.stdout.split()
     assert (stable, tracked) == ("True", "True")
-    # analytic bound: if th stayed at 0 the ISE would be the integral of r^2 over [0, 5] s,
-    # 2 * 126/1287... ~ 3.2 rad^2 s for this move (0 -> 1 over 0.5-2.5 s, then 1); a loop that
-    # tracks has a small fraction of it
+    # analytic bound: if th stayed at 0 the ISE would be the integral of r^2 over [0, 5] s:
+    # 2 s * int_0^1 psi_4^2 + 2.5 s = 2 * 38251/92378 + 2.5 = 3.33 rad^2 s (sympy, psi_4 of
+    # dobadrc.references' docstring); a loop that tracks keeps under 3 % of it
     assert 0 < float(ise) < 0.1

@@ -167,8 +167,6 @@ def csv_text(columns, rows) -> str:
 def _atomic_write(path: str, write) -> None:
     """:func:`atomic_write`, with a directory or an unwritable folder refused in one line
     (``ValueError``)."""
-    import os
-
     if os.path.isdir(path):
         raise ValueError(f"{path} is a directory; give a file name (e.g. {path}/out.png)")
     try:

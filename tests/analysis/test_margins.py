@@ -161,7 +161,8 @@ def test_plant_intervals_bracket_a_stability_change_of_the_linearised_crane(caps
     from dobadrc.experiments.crane import CraneScenario
     from dobadrc.loop import build
     from dobadrc.loop.stability import spectral_abscissa
-    from dobadrc.studies.sweep import SweepPoint, point_scenario
+    from dobadrc.studies.points import SweepPoint
+    from dobadrc.studies.sweep import point_scenario
 
     assert main(["robust", "--crane", "--scheme", "dob_adrc", "--param-interval", "L1",
                  "--json"]) == 0  # fmt: skip

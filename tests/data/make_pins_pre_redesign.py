@@ -6,10 +6,8 @@ import sys
 import numpy as np
 from dobadrc.experiments.sampled_study import instability_onset
 
-from dobadrc.loop import Scenario
-from dobadrc.studies import grid_points, run_sweep
-from dobadrc.simulation import simulate
-from dobadrc.studies.sweep import monte_carlo_points
+from dobadrc.simulation import Scenario, grid_points, run_sweep, simulate
+from dobadrc.simulation.sweep import monte_carlo_points
 
 SCHEMES = ("roeso_adrc", "dob_adrc")
 
@@ -97,7 +95,7 @@ for mode in ("voltage", "force"):
         }
         for r in rows
     ]
-pts = monte_carlo_points(SCHEMES, [1.0], 8, seed=3, spread=0.1)
+pts = monte_carlo_points(SCHEMES, [1.0], 8, 3, 0.1)
 rows = run_sweep(Scenario(), pts, progress=False)
 out["monte_carlo_seed3_n8"] = [
     {

@@ -30,9 +30,8 @@ def _app(args):
     from ..app.server import serve
     from ..config.parser import is_generic_config
     from ..config.presets import preset_path
-    from ..experiments.crane import load_scenario
     from ..experiments.crane.as_config import crane_config
-    from .common import old_format_note
+    from .common import old_crane_file
 
     base_dir, fixed = ".", True
     if args.config is None:
@@ -43,8 +42,7 @@ def _app(args):
         if config.get("plant", {}).get("kind") == "crane":
             fixed = True
     else:
-        config = crane_config(load_scenario(args.config))
-        old_format_note(args.config)
+        config = crane_config(old_crane_file(args.config))
     try:
         serve(config, base_dir, args.port, open_browser=not args.no_browser, fixed_order=fixed)
     except OSError as exc:

@@ -19,7 +19,7 @@ __all__ = [
     "given",
     "refuse_given",
     "say_if_compiling",
-    "old_format_note",
+    "old_crane_file",
 ]
 
 
@@ -144,11 +144,7 @@ def scenario_from_file(path: str):
 
     if is_generic_config(path):
         return load_config(path), "generic"
-    from ..experiments.crane import load_scenario
-
-    sc = load_scenario(path).to_scenario()
-    old_format_note(path)
-    return sc, "crane"
+    return old_crane_file(path).to_scenario(), "crane"
 
 
 def param_names(text: str | None, scenario, kind: str):
@@ -171,10 +167,14 @@ def param_names(text: str | None, scenario, kind: str):
 NOTES: list = []
 
 
-def old_format_note(path: str) -> None:
-    """Say once, after the command succeeds, that ``path`` is an old crane scenario file and how
-    to rewrite it."""
+def old_crane_file(path: str):
+    """The :class:`~dobadrc.experiments.crane.CraneScenario` of an old crane scenario file,
+    with a note (said once, after the command succeeds) on how to rewrite it."""
+    from ..experiments.crane import load_scenario
+
+    scenario = load_scenario(path)
     note = (f"dobadrc: note: {path} is a crane scenario file, the old format (read for this "
             f"release); rewrite it with: dobadrc config upgrade {path} > NEW.toml")  # fmt: skip
     if note not in NOTES:
         NOTES.append(note)
+    return scenario

@@ -89,7 +89,6 @@ def _from_flags(args):
 
 def _from_config(args):
     from ..config.parser import is_generic_config, load_config
-    from ..experiments.crane import load_scenario
 
     if not args.channel:
         raise UsageError("--config needs --channel NAME")
@@ -98,10 +97,9 @@ def _from_config(args):
     if is_generic_config(args.config):
         sc = load_config(args.config)
     else:
-        from .common import old_format_note
+        from .common import old_crane_file
 
-        sc = load_scenario(args.config).to_scenario(args.scheme or "dob_adrc")
-        old_format_note(args.config)
+        sc = old_crane_file(args.config).to_scenario(args.scheme or "dob_adrc")
     names = [ch.name for ch in sc.channels]
     if args.channel not in names:
         raise UsageError(f"--channel: no channel {args.channel!r} (channels: {', '.join(names)})")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 
 from .._vocabulary import DISCRETIZATIONS, PAPER_SCHEMES
-from .common import UsageError, old_format_note, pair
+from .common import UsageError, old_crane_file, pair
 from .export_c import add_pil_options, pil_real
 
 __all__ = ["add_reproduce", "add_sampling_options", "scenario_from_args"]
@@ -15,7 +15,7 @@ def scenario_from_args(args):
     """The crane scenario from ``--config`` (a crane config of the one format, or an old
     crane scenario file) and the command-line overrides."""
     from ..config.parser import is_generic_config
-    from ..experiments.crane import CraneScenario, load_scenario
+    from ..experiments.crane import CraneScenario
     from ..experiments.crane.from_config import crane_scenario_from_config
 
     if not args.config:
@@ -25,8 +25,7 @@ def scenario_from_args(args):
 
         sc = crane_scenario_from_config(read_toml(args.config))[0]
     else:
-        sc = load_scenario(args.config)
-        old_format_note(args.config)
+        sc = old_crane_file(args.config)
     changes = {}
     if getattr(args, "disturbance", None):
         changes["disturbance"] = args.disturbance

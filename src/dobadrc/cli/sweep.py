@@ -111,7 +111,7 @@ def _run_sweep(args):
     from ..config.parser import is_generic_config, load_config
     from ..design import SCHEMES
     from ..studies import grid_points, monte_carlo_points, run_sweep
-    from ..studies.sweep import parse_range
+    from ..studies.points import parse_range
 
     schemes = [s.strip() for s in args.scheme.split(",") if s.strip()]
     if not schemes:

@@ -1,8 +1,8 @@
 """Configs shipped with dobadrc (``dobadrc config show NAME``): ``crane``, the paper's
 experiment (Section III) in the format every command reads.
 
-A preset is a plain TOML file in ``dobadrc/config/presets/``; :func:`preset_path` gives the file
-(``dobadrc run "$(python -c ...)"``-free: ``dobadrc config show crane > crane.toml``).
+A preset is a plain TOML file in ``dobadrc/config/presets/``; :func:`preset_path` gives the
+file, ``dobadrc config show crane > crane.toml`` a copy to edit.
 """
 
 from __future__ import annotations

@@ -26,7 +26,8 @@ import numpy as np
 from .._bisect import boundary
 from ..loop.arrays import build
 from ..loop.stability import spectral_abscissa
-from .sweep import SweepPoint, point_scenario
+from .points import SweepPoint
+from .sweep import point_scenario
 
 __all__ = [
     "RobustSet",

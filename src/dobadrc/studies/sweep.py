@@ -20,7 +20,7 @@ from .._files import check_target, temp_prefix
 from ..loop.arrays import build
 from ..loop.budget import check_sweep
 from ..simulation.engines import ENGINES, run_batch, simulate
-from .points import SweepPoint, beta_grid, grid_points, monte_carlo_points, parse_range  # noqa: F401
+from .points import SweepPoint
 
 __all__ = ["InProcess", "SweepJob", "default_chunk", "point_scenario", "run_sweep"]
 

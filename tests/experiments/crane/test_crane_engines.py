@@ -7,7 +7,8 @@ from dobadrc.experiments.crane import CraneScenario as Scenario
 from dobadrc.experiments.crane import simulate_crane as simulate
 from dobadrc.experiments.crane.reproduce import crane_sweep
 from dobadrc.studies import grid_points
-from dobadrc.studies.sweep import SweepPoint, _fast_batch, monte_carlo_points, parse_range
+from dobadrc.studies.points import SweepPoint, monte_carlo_points, parse_range
+from dobadrc.studies.sweep import _fast_batch
 
 
 @pytest.mark.parametrize("beta_scale", [1.0, 0.5, 1.5])
