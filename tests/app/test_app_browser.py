@@ -198,6 +198,85 @@ def test_page_end_to_end(app, tmp_path):
     assert shown[0] != pytest.approx(ise0, rel=1e-3)
 
 
+LTI_TOML = """t_final = 3.0
+[plant]
+kind = "lti"
+A = [[0.0, 1.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, -0.5]]
+B = [[0.0, 0.0], [2.0, 0.0], [0.0, 1.5]]
+C = [[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]
+D = [[0.0, 0.0], [0.0, 0.0]]
+[[channel]]
+name = "pos"
+output = 0
+input = 0
+order = 2
+scheme = "dob_adrc"
+beta = 2.0
+wn = 4.0
+zeta = 1.0
+eps = 0.2
+sample_time = 0.005
+discretization = "zoh"
+reference = { kind = "bezier", initial = 0.0, final = 1.0, t0 = 0.2, tf = 1.5 }
+[[channel]]
+name = "lag"
+output = 1
+input = 1
+order = 1
+scheme = "roeso_adrc"
+beta = 1.5
+wn = 3.0
+zeta = 1.0
+eps = 0.3
+sample_time = 0.005
+discretization = "tustin"
+reference = { kind = "bezier", initial = 0.0, final = -0.5, t0 = 0.5, tf = 2.0 }
+"""
+
+
+def _serve(cfg):
+    port = _free_port()
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    env.pop("DISPLAY", None)
+    proc = subprocess.Popen([sys.executable, "-m", "dobadrc", "app", "--port", str(port),
+                             "--no-browser", "--config", str(cfg)], stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True, env=env)  # fmt: skip
+    line, t0 = "", time.time()
+    while time.time() - t0 < 180 and "serving" not in line and proc.poll() is None:
+        line = proc.stdout.readline()
+    return proc, port, line
+
+
+def test_a_sampled_lti_config_shows_the_ise_run_gives(tmp_path):
+    # a two-channel LTI plant, both channels sampled (ZOH and Tustin): the page's ISEs are
+    # those `dobadrc run` writes for the same file, and its margins are computed
+    from dobadrc.cli import main
+
+    cfg = tmp_path / "lti.toml"
+    cfg.write_text(LTI_TOML)
+    assert main(["run", str(cfg), "--out", str(tmp_path / "run")]) == 0
+    channels = json.loads((tmp_path / "run" / "summary.json").read_text())["channels"]
+    proc, port, line = _serve(cfg)
+    try:
+        assert "serving" in line, line
+        with sync_api.sync_playwright() as p:
+            browser = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
+            page = browser.new_page()
+            page.goto(f"http://127.0.0.1:{port}/")
+            page.wait_for_selector("#ise-lag", timeout=60_000)
+            for name in ("pos", "lag"):
+                assert _ise(page, name) == pytest.approx(channels[name]["ISE"], rel=1e-6)
+            assert _wait(lambda: page.get_by_text("margins: computing").count() == 0)
+            assert page.get_by_text("deg").count() >= 2
+            assert "Traceback" not in page.content()
+            browser.close()
+    finally:
+        proc.send_signal(signal.SIGINT)
+        out, _ = proc.communicate(timeout=30)
+    assert proc.returncode == 0, out
+    assert "Traceback" not in out, out
+
+
 def test_a_user_plant_with_an_asymmetric_limit_and_a_hostile_name(tmp_path):
     # a file `run` accepts: a thrust limit [0, 14] and an HTML name; the page shows the ISE
     # that `run` gives, no traceback, runs no script, and a closed tab leaves no error behind
@@ -214,16 +293,8 @@ def test_a_user_plant_with_an_asymmetric_limit_and_a_hostile_name(tmp_path):
     )
     assert main(["run", str(cfg), "--out", str(tmp_path / "run")]) == 0
     ise = json.loads((tmp_path / "run" / "summary.json").read_text())["channels"]["z"]["ISE"]
-    port = _free_port()
-    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
-    env.pop("DISPLAY", None)
-    proc = subprocess.Popen([sys.executable, "-m", "dobadrc", "app", "--port", str(port),
-                             "--no-browser", "--config", str(cfg)], stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True, env=env)  # fmt: skip
+    proc, port, line = _serve(cfg)
     try:
-        line, t0 = "", time.time()
-        while time.time() - t0 < 180 and "serving" not in line and proc.poll() is None:
-            line = proc.stdout.readline()
         assert "serving" in line, line
         with sync_api.sync_playwright() as p:
             browser = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)

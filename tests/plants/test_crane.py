@@ -18,6 +18,7 @@ from dobadrc.plants.crane import (
     rest_pose,
     state_derivative,
 )
+from dobadrc.plants.crane.equations import P_KM1, P_RM1
 from dobadrc.plants.crane.iosystem import crane_iosystem
 
 from .table_i import T  # expected values typed from the paper, not CraneParams
@@ -200,6 +201,20 @@ def test_linear_model_flat_outputs():
     g = input_gains(P)
     assert g["beta11_star"] == pytest.approx(T.km2 / (T.Rm2 * T.rt))
     assert g["beta22_star"] == pytest.approx(g["beta22"] * T.km1 / T.Rm1)
+
+
+def test_input_gains_are_the_same_on_every_cpu():
+    # independent: sympy solves M(0) x = e_tau in exact rationals of the same floats; the
+    # gains must be that exact value rounded once (LAPACK's solve differs in the last bits
+    # between CPUs, and the crane preset stores the betas)
+    from dobadrc.plants.crane.statics import _mass_matrix_full
+
+    M0 = sp.Matrix(3, 3, [sp.Rational(float(v)) for v in _mass_matrix_full(PA, (0, 0, 0)).ravel()])
+    k = sp.Matrix(1, 3, [sp.Rational(float(v)) for v in potential_hessian(PA)[2]])
+    exact = -(k * M0.LUsolve(sp.Matrix([0, 1, 0])))[0]
+    g = input_gains(P)
+    assert g["beta22"] == float(exact)
+    assert g["beta22_star"] == float(exact) * (PA[P_KM1] / PA[P_RM1])
 
 
 def test_linearisation_matches_finite_differences_at_rest_pose():

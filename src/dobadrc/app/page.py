@@ -23,6 +23,7 @@ import time
 import numpy as np
 
 from ..design import SCHEMES
+from ._numbers import numbers_html
 from .model import OMEGA, AppModel, Evaluation
 
 __all__ = ["DEBOUNCE_S", "SETTLE_S", "TuningPage"]
@@ -34,14 +35,6 @@ SETTLE_S = 0.25
 #: print the server side of every update's latency (``DOBADRC_APP_TRACE=1``)
 TRACE = bool(os.environ.get("DOBADRC_APP_TRACE"))
 COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b")
-
-
-def _fmt(v, unit="", digits=4):
-    if v is None:
-        return "none"
-    if isinstance(v, float) and not np.isfinite(v):
-        return str(v)
-    return f"{v:.{digits}g}{unit}"
 
 
 class TuningPage:
@@ -71,12 +64,18 @@ class TuningPage:
         self.request()
 
     # --- widgets -------------------------------------------------------------------------
-    def _slider(self, name, value, start, end, step, css):
+    def _slider(self, name, value, start, end, step, css, *, on_change=None):
         w = self.pn.widgets.EditableFloatSlider(name=name, value=float(value), start=start,
                                                 end=end, step=step, css_classes=[css],
                                                 sizing_mode="stretch_width")  # fmt: skip
-        self._watch(w, lambda e: self.request())
+        self._watch(w, on_change or (lambda e: self.request()))
         return w
+
+    def _set_for_all(self, key):
+        """A loop widget was changed: from now on its value applies to every channel (until
+        then each channel keeps the value its config gives it)."""
+        self._loop_set.add(key)
+        self.request()
 
     def _channel_widgets(self, k, ch):
         pn = self.pn
@@ -132,25 +131,33 @@ class TuningPage:
         self.channels = [
             self._channel_widgets(k, ch) for k, ch in enumerate(self.config["channel"])
         ]
-        first = self.config["channel"][0]
+        chans = self.config["channel"]
+        first = chans[0]
+        # loop-wide widgets: where the config's channels differ, each keeps its own value
+        # until the widget is changed (the label says so)
+        self._loop_set = set()
+
+        def label(text, *keys):
+            differ = any(len({str(c.get(k)) for c in chans}) > 1 for k in keys)
+            return text + (" (per channel, as configured, until changed)" if differ else "")
+
         self.beta_scale = self._slider(
-            "beta scale (controllers use s * beta, eq 35)",
-            first.get("beta_scale", 1.0),
-            0.2,
-            3.0,
-            0.01,
-            "beta-scale",
-        )
+            label("beta scale (controllers use s * beta, eq 35)", "beta_scale"),
+            first.get("beta_scale", 1.0), 0.2, 3.0, 0.01, "beta-scale",
+            on_change=lambda e: self._set_for_all("beta_scale"),
+        )  # fmt: skip
         ts = first.get("sample_time")
         self.sampled = pn.widgets.Checkbox(name="sampled-data controllers", value=ts is not None)
-        self.ts_ms = self._slider("sample time [ms]", 1e3 * (ts or 0.001), 0.1, 50.0, 0.1, "ts")
+        self.ts_ms = self._slider(label("sample time [ms]", "sample_time"), 1e3 * (ts or 0.001),
+                                  0.1, 50.0, 0.1, "ts",
+                                  on_change=lambda e: self._set_for_all("sampling"))  # fmt: skip
         self.method = pn.widgets.Select(
-            name="discretisation",
+            name=label("discretisation", "discretization"),
             options=["tustin", "zoh", "euler", "direct"],
             value=first.get("discretization", "tustin"),
         )
         for wdg in (self.sampled, self.method):
-            self._watch(wdg, lambda e: self.request())
+            self._watch(wdg, lambda e: self._set_for_all("sampling"))
         self.numbers = pn.pane.HTML("computing ...", sizing_mode="stretch_width",
                                     css_classes=["numbers"])  # fmt: skip
         self.export_toml = pn.widgets.FileDownload(
@@ -182,17 +189,20 @@ class TuningPage:
         for ch, (_, w) in zip(cfg["channel"], self.channels, strict=True):
             scheme = w["scheme"].value
             ch["scheme"], ch["order"] = scheme, int(w["order"].value)
-            for key in ("wn", "zeta", "eps", "eps_on", "wc", "wo", "sample_time", "discretization",
-                        "limit"):  # fmt: skip
+            for key in ("wn", "zeta", "eps", "eps_on", "wc", "wo", "limit"):
                 ch.pop(key, None)
             if scheme == "leso_adrc":
                 ch["wc"], ch["wo"] = float(w["wc"].value), float(w["wo"].value)
             else:
                 ch.update(wn=float(w["wn"].value), zeta=float(w["zeta"].value),
                           eps=float(w["eps"].value), eps_on=w["eps_on"].value)  # fmt: skip
-            ch["beta_scale"] = float(self.beta_scale.value)
-            if ts is not None:
-                ch["sample_time"], ch["discretization"] = ts, self.method.value
+            if "beta_scale" in self._loop_set or "beta_scale" not in ch:
+                ch["beta_scale"] = float(self.beta_scale.value)
+            if "sampling" in self._loop_set:
+                ch.pop("sample_time", None)
+                ch.pop("discretization", None)
+                if ts is not None:
+                    ch["sample_time"], ch["discretization"] = ts, self.method.value
             lo, hi = w["limit_lo"].value, w["limit_hi"].value
             if lo is not None or hi is not None:
                 ch["limit"] = [-math.inf if lo is None else float(lo),
@@ -266,7 +276,7 @@ class TuningPage:
         t0 = time.perf_counter()
         if ev.ok and plots:
             self.plots.update(ev)
-        self.numbers.object = _numbers_html(ev, gen)
+        self.numbers.object = numbers_html(ev, gen)
         if TRACE and t_done is not None:
             now = time.perf_counter()
             print(
@@ -285,42 +295,6 @@ def _limits(ch) -> tuple:
         return None, None
     lo, hi = (-float(lim), float(lim)) if isinstance(lim, int | float) else map(float, lim)
     return (lo if math.isfinite(lo) else None), (hi if math.isfinite(hi) else None)
-
-
-def _numbers_html(ev: Evaluation, gen: int) -> str:
-    if not ev.ok:
-        return f'<div id="message" style="color:#b00">{html.escape(ev.message)}</div>'
-    verdict = "stable" if ev.stable else "unstable"
-    color = "#070" if ev.stable else "#b00"
-    rows = []
-    for name, ise in ev.ise.items():
-        m = ev.analysis.get(name)
-        mm = m.margins if m is not None else None
-        if mm is None:
-            extra = "<td colspan=5>margins: computing ...</td>"
-        elif "error" in mm:
-            extra = f"<td colspan=5>{html.escape(str(mm['error']))}</td>"
-        else:
-            dm = mm["delay_margin_s"]
-            extra = (
-                f"<td>{_fmt(mm['gain_margin_lower'])} .. {_fmt(mm['gain_margin_upper'])}</td>"
-                f"<td>{_fmt(mm['phase_margin_deg'], ' deg', 3)}</td>"
-                f"<td>{_fmt(dm if dm is None else dm * 1e3, ' ms', 3)}</td>"
-                f"<td>{_fmt(mm['disk_margin'], '', 3)}</td>"
-                f"<td>({_fmt(mm['beta_scale_min'] or 0.0)}, {_fmt(mm['beta_scale_max'])})</td>"
-            )  # fmt: skip
-        tag = html.escape(name, quote=True)
-        rows.append(f'<tr><td>{tag}</td><td><span id="ise-{tag}">{ise:.10g}</span></td>{extra}'
-                    "</tr>")  # fmt: skip
-    return (
-        f'<div><b id="verdict" style="color:{color}">{verdict}</b> ({ev.status}); run time '
-        f'<span id="run-time">{ev.run_time_s * 1e3:.1f}</span> ms; update {gen}</div>'
-        '<table style="border-collapse:collapse" cellpadding=4><tr><th>channel</th><th>ISE</th>'
-        "<th>gain margins</th><th>phase margin</th><th>delay margin</th><th>disk margin</th>"
-        "<th>beta interval</th></tr>" + "".join(rows) + "</table>"
-        "<div style='font-size:80%'>margins and interval: the loop on the nominal chain "
-        "e^(n) = beta u + xi (sampled when the controllers are)</div>"
-    )
 
 
 class _Plots:

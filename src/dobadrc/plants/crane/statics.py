@@ -4,6 +4,7 @@ rest poses and holding inputs (SPEC section 2)."""
 from __future__ import annotations
 
 import math
+from fractions import Fraction
 
 import numpy as np
 
@@ -105,7 +106,7 @@ def input_gains(params: CraneParams) -> dict:
     p = params.to_array()
     M0 = _mass_matrix_full(p, (0.0, 0.0, 0.0))
     K = potential_hessian(p)
-    beta22 = float(-K[2] @ np.linalg.solve(M0, [0.0, 1.0, 0.0]))
+    beta22 = float(-sum(k * x for k, x in zip(_exact(K[2]), _solve3_exact(M0, 1), strict=True)))
     return {
         "beta22": beta22,
         "beta11_star": float((p[P_KM2] / p[P_RM2]) / p[P_RT]),
@@ -114,6 +115,33 @@ def input_gains(params: CraneParams) -> dict:
 
 
 # ------------------------------------------------------------------ rest poses
+def _exact(values) -> list:
+    return [Fraction(float(v)) for v in values]
+
+
+def _solve3_exact(M, j: int) -> list:
+    """``M^-1 e_j`` for a 3x3 ``M``, exactly in rationals (Cramer's rule on the floats' exact
+    values).  The gains built on it are then the correctly rounded values of the exact
+    formula, the same on every CPU: LAPACK's solve differs in the last bits between machines
+    (``beta22*`` came out 80.21230113541391 with AVX2 and ...390 with AVX-512; exact: ...388),
+    and the crane preset stores the betas."""
+    m = [_exact(row) for row in M]
+
+    def det(a):
+        return (
+            a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
+            - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
+            + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0])
+        )
+
+    d = det(m)
+    if d == 0:
+        raise ValueError("crane mass matrix M(0) is singular")
+    cols = [[[int(i == j) if c == k else m[i][c] for c in range(3)] for i in range(3)]
+            for k in range(3)]  # fmt: skip
+    return [det(a) / d for a in cols]
+
+
 def rest_pose(params: CraneParams, X: float, Y: float, *, x_ref: float = 0.0) -> np.ndarray:
     """The rest pose ``(x, th1, th2)`` with end effector at ``(X, Y)``.
 

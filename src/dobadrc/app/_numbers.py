@@ -1,0 +1,55 @@
+"""The page's table of numbers (ISE, margins, beta interval per channel) as HTML: every user
+string escaped, the numbers as the analysis gives them."""
+
+from __future__ import annotations
+
+import html
+
+import numpy as np
+
+__all__ = ["numbers_html"]
+
+
+def _fmt(v, unit="", digits=4):
+    if v is None:
+        return "none"
+    if isinstance(v, float) and not np.isfinite(v):
+        return str(v)
+    return f"{v:.{digits}g}{unit}"
+
+
+def numbers_html(ev, gen: int) -> str:
+    """The table of evaluation ``ev`` (:class:`~dobadrc.app.model.Evaluation`), update ``gen``."""
+    if not ev.ok:
+        return f'<div id="message" style="color:#b00">{html.escape(ev.message)}</div>'
+    verdict = "stable" if ev.stable else "unstable"
+    color = "#070" if ev.stable else "#b00"
+    rows = []
+    for name, ise in ev.ise.items():
+        m = ev.analysis.get(name)
+        mm = m.margins if m is not None else None
+        if mm is None:
+            extra = "<td colspan=5>margins: computing ...</td>"
+        elif "error" in mm:
+            extra = f"<td colspan=5>{html.escape(str(mm['error']))}</td>"
+        else:
+            dm = mm["delay_margin_s"]
+            extra = (
+                f"<td>{_fmt(mm['gain_margin_lower'])} .. {_fmt(mm['gain_margin_upper'])}</td>"
+                f"<td>{_fmt(mm['phase_margin_deg'], ' deg', 3)}</td>"
+                f"<td>{_fmt(dm if dm is None else dm * 1e3, ' ms', 3)}</td>"
+                f"<td>{_fmt(mm['disk_margin'], '', 3)}</td>"
+                f"<td>({_fmt(mm['beta_scale_min'] or 0.0)}, {_fmt(mm['beta_scale_max'])})</td>"
+            )  # fmt: skip
+        tag = html.escape(name, quote=True)
+        rows.append(f'<tr><td>{tag}</td><td><span id="ise-{tag}">{ise:.10g}</span></td>{extra}'
+                    "</tr>")  # fmt: skip
+    return (
+        f'<div><b id="verdict" style="color:{color}">{verdict}</b> ({ev.status}); run time '
+        f'<span id="run-time">{ev.run_time_s * 1e3:.1f}</span> ms; update {gen}</div>'
+        '<table style="border-collapse:collapse" cellpadding=4><tr><th>channel</th><th>ISE</th>'
+        "<th>gain margins</th><th>phase margin</th><th>delay margin</th><th>disk margin</th>"
+        "<th>beta interval</th></tr>" + "".join(rows) + "</table>"
+        "<div style='font-size:80%'>margins and interval: the loop on the nominal chain "
+        "e^(n) = beta u + xi (sampled when the controllers are)</div>"
+    )
