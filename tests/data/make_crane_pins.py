@@ -28,7 +28,7 @@ from tests.pins import numerics_platform  # noqa: E402
 
 KEYS = ("scheme", "beta_scale", "ISE_y1", "ISE_y2", "stable", "spectral_abscissa", "status")
 
-out = {"source": "tests/data/make_crane_pins.py (left-limit integrator), 2026-12-17",
+out = {"source": "tests/data/make_crane_pins.py (left-limit integrator; exact betas), 2026-12-22",
        "platform": numerics_platform()}  # fmt: skip
 runs = {}
 for key, pin in OLD["runs"].items():

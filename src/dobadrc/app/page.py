@@ -65,7 +65,7 @@ class TuningPage:
 
     # --- widgets -------------------------------------------------------------------------
     def _slider(self, name, value, start, end, step, css, *, on_change=None):
-        w = self.pn.widgets.EditableFloatSlider(name=name, value=float(value), start=start,
+        w = self.pn.widgets.EditableFloatSlider(label=name, value=float(value), start=start,
                                                 end=end, step=step, css_classes=[css],
                                                 sizing_mode="stretch_width")  # fmt: skip
         self._watch(w, on_change or (lambda e: self.request()))
@@ -81,13 +81,13 @@ class TuningPage:
         pn = self.pn
         name = ch.get("name", f"ch{k}")
         scheme = pn.widgets.Select(
-            name="scheme",
+            label="scheme",
             value=ch.get("scheme", "dob_adrc"),
             options=list(SCHEMES),
             css_classes=[f"{name}-scheme"],
         )
         order = pn.widgets.IntInput(
-            name="order n",
+            label="order n",
             value=int(ch["order"]),
             start=1,
             end=8,
@@ -102,15 +102,15 @@ class TuningPage:
             "wn": self._slider("wn [rad/s]", wn0, wn0 / 10, wn0 * 10, wn0 / 100, f"{name}-wn"),
             "zeta": self._slider("zeta", ch.get("zeta", 1.0), 0.2, 5.0, 0.01, f"{name}-zeta"),
             "eps": self._slider("eps", eps0, 0.02, 0.95, 0.01, f"{name}-eps"),
-            "eps_on": pn.widgets.Select(name="eps on", value=ch.get("eps_on", "observer"),
+            "eps_on": pn.widgets.Select(label="eps on", value=ch.get("eps_on", "observer"),
                                         options=["observer", "controller"]),  # fmt: skip
             "wc": self._slider("wc [rad/s]", ch.get("wc", wn0), wn0 / 10, wn0 * 10, wn0 / 100,
                                f"{name}-wc"),  # fmt: skip
             "wo": self._slider("wo [rad/s]", ch.get("wo", wn0 / eps0), wn0 / 10, wn0 * 100,
                                wn0 / 100, f"{name}-wo"),  # fmt: skip
-            "limit_lo": pn.widgets.FloatInput(name="input limit: low (empty: none; sampled only)",
+            "limit_lo": pn.widgets.FloatInput(label="input limit: low (empty: none; sampled only)",
                                               value=_limits(ch)[0]),
-            "limit_hi": pn.widgets.FloatInput(name="input limit: high (empty: none)",
+            "limit_hi": pn.widgets.FloatInput(label="input limit: high (empty: none)",
                                               value=_limits(ch)[1]),
         }  # fmt: skip
         for key in ("scheme", "order", "eps_on", "limit_lo", "limit_hi"):
@@ -147,12 +147,12 @@ class TuningPage:
             on_change=lambda e: self._set_for_all("beta_scale"),
         )  # fmt: skip
         ts = first.get("sample_time")
-        self.sampled = pn.widgets.Checkbox(name="sampled-data controllers", value=ts is not None)
+        self.sampled = pn.widgets.Checkbox(label="sampled-data controllers", value=ts is not None)
         self.ts_ms = self._slider(label("sample time [ms]", "sample_time"), 1e3 * (ts or 0.001),
                                   0.1, 50.0, 0.1, "ts",
                                   on_change=lambda e: self._set_for_all("sampling"))  # fmt: skip
         self.method = pn.widgets.Select(
-            name=label("discretisation", "discretization"),
+            label=label("discretisation", "discretization"),
             options=["tustin", "zoh", "euler", "direct"],
             value=first.get("discretization", "tustin"),
         )
@@ -222,13 +222,24 @@ class TuningPage:
 
     def close(self):
         """End this session's worker and let go of its widgets, plots and last result (the
-        browser tab is gone; Panel keeps the closed document's widgets alive, so their
-        watchers, which hold this page, are removed and the page's data dropped)."""
+        browser tab is gone).
+
+        Panel keeps every slider-with-value-box alive for ever: its ``jscallback`` is stored
+        in ``panel.links.Callback.registry``, a weak-key dictionary whose value (the callback)
+        holds its key (the widget), so the entry never goes; each page left 1.5 to 5.8 MB
+        behind (measured: 40 pages, 206 -> 556 MB).  The page's own entries are removed here,
+        with the watchers, which hold this page."""
+        from panel.links import Callback
+
         self._alive = False
         self._wake.set()
         for widget, watcher in self._watchers:
             widget.param.unwatch(watcher)
         self._watchers.clear()
+        if self.layout is not None:
+            ours = {id(o) for o in self.layout.select()}
+            for source in [k for k in list(Callback.registry.keys()) if id(k) in ours]:
+                Callback.registry.pop(source, None)
         self.channels, self.plots, self.last, self.layout = (), None, None, None
 
     def _schedule(self, fn) -> None:
