@@ -162,7 +162,7 @@ class TuningPage:
                                     css_classes=["numbers"])  # fmt: skip
         self.export_toml = pn.widgets.FileDownload(
             callback=lambda: io.StringIO(self.model.toml(self.current_config())),
-            filename="dobadrc_tuning.toml", label="Export config (TOML)", button_type="primary",
+            filename="dobadrc_tuning.toml", label="Export config (TOML)", color="primary",
             css_classes=["export-toml"])  # fmt: skip
         self.export_csv = pn.widgets.FileDownload(
             callback=lambda: io.StringIO(self.last.csv() if self.last else ""),
