@@ -23,8 +23,8 @@ import time
 
 
 def in_process(moves):
-    from dobadrc.app.model import AppModel
-    from dobadrc.experiments.crane.as_config import crane_config
+    from dobadrc.app import AppModel
+    from dobadrc.experiments.crane import crane_config
 
     model = AppModel(crane_config())
     model.evaluate(model.config)
@@ -47,7 +47,7 @@ def in_process(moves):
 def in_browser(moves):
     from playwright.sync_api import sync_playwright
 
-    from dobadrc.app.page import DEBOUNCE_S
+    from dobadrc.app._page import DEBOUNCE_S
 
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))

@@ -28,7 +28,7 @@ import time
 
 def crane_points(runs: int):
     from dobadrc.experiments.crane import CraneScenario
-    from dobadrc.plants.crane.plant import UNCERTAIN_PARAMS
+    from dobadrc.plants.crane import UNCERTAIN_PARAMS
     from dobadrc.studies import monte_carlo_points
 
     crane = CraneScenario()
@@ -54,7 +54,7 @@ def main(argv=None):
     ap.add_argument("--store-rows", type=int, default=100_000)
     ap.add_argument("--json", help="also write the figures here")
     a = ap.parse_args(argv)
-    from dobadrc.experiments.crane.reproduce import crane_sweep
+    from dobadrc.experiments.crane import crane_sweep
     from dobadrc.store import DaskExecutor, open_store
 
     crane, pts = crane_points(a.runs)
@@ -79,8 +79,7 @@ def main(argv=None):
           f"rows identical: {same}")  # fmt: skip
 
     # ------------------------------------------------------------------ the store
-    from dobadrc.studies import SweepPoint
-    from dobadrc.studies.sweep import SweepJob
+    from dobadrc.studies import SweepJob, SweepPoint
 
     n = a.store_rows
     template = rows_local[0]

@@ -119,8 +119,10 @@ class Engine:
     def __init__(self, package: str, runs: int):
         self.name = package
         crane_mod = importlib.import_module(f"{package}.experiments.crane")
-        self.sweep = importlib.import_module(f"{package}.experiments.crane.reproduce").crane_sweep
-        names = _first(package, "UNCERTAIN_PARAMS", "plants.crane.plant", "plants.crane_plant")
+        self.sweep = _first(package, "crane_sweep", "experiments.crane",
+                            "experiments.crane.reproduce")  # fmt: skip
+        names = _first(package, "UNCERTAIN_PARAMS", "plants.crane", "plants.crane.plant",
+                       "plants.crane_plant")  # fmt: skip
         monte_carlo_points = _first(package, "monte_carlo_points", "studies", "simulation")
         build = _first(package, "build", "loop", "simulation")
         self.crane = crane_mod.CraneScenario()
@@ -131,8 +133,9 @@ class Engine:
             schemes, [1.0], runs // 2, seed=0, spread=0.1, names=names, nominal=nominal
         )
         self.sweep(self.crane, self.points[:4], progress=False)  # compile or load the kernel
-        point_scenario = _first(package, "point_scenario", "studies.sweep", "simulation.sweep")
-        self.run_batch = importlib.import_module(f"{package}.simulation.engines").run_batch
+        point_scenario = _first(package, "point_scenario", "studies", "studies.sweep",
+                                "simulation.sweep")  # fmt: skip
+        self.run_batch = _first(package, "run_batch", "simulation", "simulation.engines")
         self.batches = [  # packed once: the batch path alone is timed on these
             [build(point_scenario(sc, p)) for p in self.points if p.scheme == s] for s in schemes
         ]

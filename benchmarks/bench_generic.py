@@ -55,7 +55,7 @@ print(b, s)
 NEW = """
 import time, timeit, numpy as np
 from dobadrc.experiments.crane import CraneScenario, simulate_crane
-from dobadrc.experiments.crane.reproduce import crane_sweep
+from dobadrc.experiments.crane import crane_sweep
 from dobadrc.studies import grid_points
 sc = CraneScenario(disturbance="voltage")
 simulate_crane(sc, "dob_adrc", record=False)

@@ -61,8 +61,7 @@ def _points(k):
 
 
 def sweep_ratio(k):
-    from dobadrc.experiments.crane import CraneScenario
-    from dobadrc.experiments.crane.reproduce import crane_sweep
+    from dobadrc.experiments.crane import CraneScenario, crane_sweep
     from dobadrc.studies import grid_points
 
     pts = grid_points(SCHEMES, np.linspace(0.5, 1.5, 201))
@@ -93,9 +92,8 @@ def _with_tol(sc, rtol, atol):
 
 
 def tolerances():
-    from dobadrc.experiments.crane import CraneScenario
-    from dobadrc.experiments.crane.reproduce import crane_sweep
-    from dobadrc.plants.crane.plant import UNCERTAIN_PARAMS
+    from dobadrc.experiments.crane import CraneScenario, crane_sweep
+    from dobadrc.plants.crane import UNCERTAIN_PARAMS
     from dobadrc.studies import grid_points, monte_carlo_points
 
     base = CraneScenario()

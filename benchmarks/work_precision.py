@@ -120,7 +120,7 @@ def solve_split(rhs, s0, t_final, breaks, method, rtol):
     """``solve_ivp`` over [0, t_final] restarted at ``breaks``; returns the final state."""
     from scipy.integrate import solve_ivp
 
-    from dobadrc.simulation.reference_engine import left_limit
+    from dobadrc.simulation._reference_engine import left_limit
 
     s, a = s0, 0.0
     for b in [*breaks, t_final]:

@@ -13,9 +13,14 @@ below are the crane page's table (``ISE_y1`` 0.0260089 / 0.0031831, ``ISE_y2`` 1
 0.0413685): DOB+ADRC lowers them by about 8x and 43x.
 """
 
-from dobadrc.experiments.crane import SCHEME_LABELS, SCHEMES, CraneScenario, simulate_crane
-from dobadrc.experiments.crane.runs import end_effector_error
-from dobadrc.simulation.plotting import plot_channels
+from dobadrc.experiments.crane import (
+    SCHEME_LABELS,
+    SCHEMES,
+    CraneScenario,
+    end_effector_error,
+    simulate_crane,
+)
+from dobadrc.simulation import plot_channels
 
 scenario = CraneScenario()  # the repaired specification: force injection, T = 12 s
 runs = {s: simulate_crane(scenario, s) for s in SCHEMES}

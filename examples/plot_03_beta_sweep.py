@@ -16,9 +16,7 @@ specification's force injection), every run is stable, ``ISE_y1`` is smallest at
 import numpy as np
 
 from dobadrc import grid_points
-from dobadrc.experiments.crane import SCHEMES, CraneScenario
-from dobadrc.experiments.crane.fig5 import plot_robustness
-from dobadrc.experiments.crane.reproduce import crane_sweep
+from dobadrc.experiments.crane import SCHEMES, CraneScenario, crane_sweep, plot_robustness
 
 scales = np.linspace(0.5, 1.5, 21)
 rows = crane_sweep(CraneScenario(), grid_points(SCHEMES, scales), progress=False)

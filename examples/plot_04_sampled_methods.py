@@ -2,7 +2,7 @@
 Sampled-data controllers: four discretisations compared
 =======================================================
 
-Demonstrates :func:`dobadrc.experiments.crane.sampled_study.sampled_study` (``dobadrc
+Demonstrates :func:`dobadrc.experiments.crane.sampled_study` (``dobadrc
 reproduce --sample-time 0.001`` writes the same table into ``report.md`` and
 ``fig6_sampled.png``) and :func:`dobadrc.analysis.max_stable_sample_time` (``dobadrc discrete
 --max-stable-ts``).
@@ -17,8 +17,7 @@ stable to about 10 ms; ZOH emulation loses stability below about 1 ms.
 
 from dobadrc import DOBADRC, tuning_from_paper
 from dobadrc.analysis import max_stable_sample_time
-from dobadrc.experiments.crane import CraneScenario
-from dobadrc.experiments.crane.sampled_study import plot_sampled_study, sampled_study, study_table
+from dobadrc.experiments.crane import CraneScenario, plot_sampled_study, sampled_study, study_table
 
 study = sampled_study(CraneScenario(disturbance="voltage"), sample_times=(0.001, 0.002, 0.005))
 print(study_table(study))

@@ -4,8 +4,8 @@ Margins, beta intervals, robust sets and the tuner
 
 Demonstrates :func:`dobadrc.analysis.loop_margins` and :func:`dobadrc.analysis.beta_interval`
 (``dobadrc robust --scheme S --order N ... --margins --beta-interval``),
-:func:`dobadrc.studies.robust.robust_set` (``dobadrc robust --config F --spread P
---samples N --region X,Y``) and :func:`dobadrc.studies.tune.tune` (``dobadrc tune``).
+:func:`dobadrc.studies.robust_set` (``dobadrc robust --config F --spread P
+--samples N --region X,Y``) and :func:`dobadrc.studies.tune` (``dobadrc tune``).
 
 A pendulum (``beta = 4``) under DOB+ADRC sampled at 20 ms (Tustin).  First the loop broken at
 the plant input on the nominal chain: gain margins (these loops are conditionally stable),
@@ -20,8 +20,7 @@ import matplotlib.pyplot as plt
 from dobadrc import DOBADRC, Channel, ConstantReference, Scenario, pendulum, tuning_from_paper
 from dobadrc.analysis import beta_interval, loop_gain, loop_margins
 from dobadrc.design import discretize_controller
-from dobadrc.studies.robust import robust_set
-from dobadrc.studies.tune import TuneSettings, tune
+from dobadrc.studies import TuneSettings, robust_set, tune
 
 c = DOBADRC(2, beta=4.0, tuning=tuning_from_paper(2, 4.0, 1.0, eps=0.25))
 dc = discretize_controller(c, 0.02, "tustin")

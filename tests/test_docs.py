@@ -190,7 +190,7 @@ def test_readme_headline_numbers_are_the_crane_page_numbers():
 
 
 def test_config_reference_lists_every_schema_key(site):
-    from dobadrc.config.schema import config_tables
+    from dobadrc.config import config_tables
 
     html = (site / "_build/html/guide/config_reference.html").read_text()
     for t in config_tables():

@@ -56,8 +56,7 @@ def test_same_root_iterations_and_calls_as_scipy(roots, k, shift, tols):
 
 def test_the_crane_rest_pose_residual_gives_scipys_root():
     # the equation the crane's rest pose solves (plants.crane_statics), in scipy's words
-    from dobadrc.plants.crane.equations import CraneParams
-    from dobadrc.plants.crane.statics import rest_pose
+    from dobadrc.plants.crane import CraneParams, rest_pose
 
     p = CraneParams()
     bgk = p.m2 * p.g * p.lc2 / p.k

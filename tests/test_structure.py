@@ -116,8 +116,8 @@ def _cycles(graph):
 def test_the_graph_reader_sees_a_known_arrow_and_a_lazy_one():
     # controls for the reader itself: a top-of-file relative import and one inside a function
     g = _graph()
-    assert "dobadrc.loop.rhs" in g["dobadrc.simulation.integrator"]
-    assert "dobadrc.loop.rhs" in g["dobadrc.loop.stability"]  # imported inside a function
+    assert "dobadrc.loop._rhs" in g["dobadrc.simulation._integrator"]
+    assert "dobadrc.loop._rhs" in g["dobadrc.loop._stability"]  # imported inside a function
     assert _cycles({"a": ["b"], "b": ["a"], "c": []}) == [["a", "b"]]
 
 
@@ -168,6 +168,17 @@ def test_the_largest_package_holds_under_12_percent_of_the_source():
     assert max(share.values()) < 0.12, sorted(share.items(), key=lambda kv: -kv[1])[:3]
 
 
+#: the public modules that are not packages: namespaces of the flat API (scipy keeps a few too)
+PUBLIC_MODULES = {"dobadrc.disturbances", "dobadrc.references", "dobadrc.results"}
+
+
+def test_implementation_modules_are_private():
+    # scipy's rule: the public API is the packages' names; the files behind them start with _
+    public = {n for n, (p, _) in MODULES.items() if p.name != "__init__.py"
+              and not any(part.startswith("_") for part in n.split(".")[1:])}  # fmt: skip
+    assert public - {"dobadrc.__main__"} == PUBLIC_MODULES, sorted(public ^ PUBLIC_MODULES)
+
+
 def _public_modules():
     for name in MODULES:
         if any(part.startswith("_") for part in name.split(".")[1:]):
@@ -193,11 +204,11 @@ def _public_functions():
 
 #: positional by contract: the plant protocol ``f(t, x, u, p)``, ``h(t, x, u, p)`` users write,
 #: and the kernels that numba compiles and compiled code calls positionally in the loop's inner
-#: step (with the Python twin of the loop's right-hand side, which mirrors that call)
+#: step
 POSITIONAL_BY_CONTRACT = {
     "dobadrc.Plant.f", "dobadrc.Plant.h", "dobadrc.design.discrete.sample_bounds",
     "dobadrc.design.discrete.sample_step", "dobadrc.disturbances.disturbance_value",
-    "dobadrc.loop.rhs.loop_rhs_py", "dobadrc.plants.crane.crane_accelerations",
+    "dobadrc.plants.crane.crane_accelerations",
     "dobadrc.plants.crane.motor_forces", "dobadrc.plants.crane.state_derivative",
     "dobadrc.references.reference_value",
 }  # fmt: skip
@@ -210,13 +221,16 @@ def test_public_functions_take_at_most_three_positional_parameters():
     assert inspect.signature(simulate).parameters["rtol"].kind is inspect.Parameter.KEYWORD_ONLY
     positional = (inspect.Parameter.POSITIONAL_ONLY, inspect.Parameter.POSITIONAL_OR_KEYWORD)
     wrong = []
+    walked = set()
     for qual, fn in _public_functions():
+        walked.add(qual)
         params = [p for p in inspect.signature(fn).parameters.values() if p.kind in positional]
         if params and params[0].name in ("self", "cls"):
             params = params[1:]
         if len(params) > 3 and qual not in POSITIONAL_BY_CONTRACT:
             wrong.append(f"{qual}({', '.join(p.name for p in params)})")
     assert wrong == [], "\n".join(wrong)
+    assert POSITIONAL_BY_CONTRACT <= walked, POSITIONAL_BY_CONTRACT - walked  # none stale
 
 
 @pytest.mark.parametrize("name", ["dobadrc.simulation", "dobadrc.loop", "dobadrc.studies"])
@@ -233,7 +247,7 @@ def test_scheme_and_discretisation_names_are_written_once():
         where = [p.name for p, _ in MODULES.values() if literal in p.read_text()]
         assert where == ["_vocabulary.py"], (literal, where)
     from dobadrc import _vocabulary
-    from dobadrc.cli.main import build_parser
+    from dobadrc.cli import build_parser
     from dobadrc.design import SCHEMES
 
     assert tuple(SCHEMES) == _vocabulary.SCHEMES

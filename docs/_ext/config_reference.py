@@ -1,7 +1,7 @@
 """Sphinx directives that render reference pages from the code that defines them.
 
 ``.. dobadrc-config-reference::``   every table and key of the configuration file, from
-                                    :func:`dobadrc.config.schema.config_tables`
+                                    :func:`dobadrc.config.config_tables`
                                     (the tables the parser accepts and takes defaults from);
 ``.. dobadrc-crane-scenario::``     every field of the crane scenario file, from the
                                     :class:`~dobadrc.experiments.crane.CraneScenario`
@@ -23,7 +23,7 @@ from sphinx.util.nodes import nested_parse_with_titles
 
 def _toml(value) -> str:
     """A default as the TOML a user would write (or the described default)."""
-    from dobadrc.config.schema import REQUIRED, Note
+    from dobadrc.config._schema import REQUIRED, Note
 
     if value is REQUIRED:
         return "*required*"
@@ -74,7 +74,7 @@ class _Generated(SphinxDirective):
 
 class ConfigReference(_Generated):
     def lines(self):
-        from dobadrc.config.schema import config_tables
+        from dobadrc.config import config_tables
 
         out = []
         for t in config_tables():
@@ -87,7 +87,7 @@ class ConfigReference(_Generated):
 
 class CraneScenarioReference(_Generated):
     def lines(self):
-        from dobadrc.experiments.crane.scenario_file import file_fields
+        from dobadrc.experiments.crane._scenario_file import file_fields
 
         rows = []
         for f in file_fields():
@@ -99,7 +99,7 @@ class CraneScenarioReference(_Generated):
 
 class Commands(_Generated):
     def lines(self):
-        from dobadrc.cli.main import build_parser
+        from dobadrc.cli import build_parser
 
         os.environ["COLUMNS"] = "100"  # argparse wraps help to the terminal width
         parser = build_parser()

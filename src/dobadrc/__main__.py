@@ -8,7 +8,7 @@ _early = []
 
 
 def _command() -> int:
-    from dobadrc.cli.main import main  # loaded after Ctrl-C is handled: imports can be slow
+    from dobadrc.cli._main import main  # loaded after Ctrl-C is handled: imports can be slow
 
     return main()
 

@@ -9,6 +9,6 @@
 sweep's specification and times; :func:`write_csv` the ``sweep.csv`` format.
 """
 
-from .store.tables import columns, iter_rows, load, summary, write_csv
+from .store._tables import columns, iter_rows, load, summary, write_csv
 
 __all__ = ["columns", "iter_rows", "load", "summary", "write_csv"]

@@ -18,8 +18,7 @@ import control
 import numpy as np
 import pytest
 
-from dobadrc.analysis import beta_interval, gain_interval, loop_gain, loop_margins
-from dobadrc.analysis.margins import LoopGain
+from dobadrc.analysis import LoopGain, beta_interval, gain_interval, loop_gain, loop_margins
 from dobadrc.design import DISCRETIZATIONS, design_from_paper, discretize_controller
 
 SCHEMES = ("roeso_adrc", "dob_adrc", "leso_adrc", "pid")

@@ -13,8 +13,7 @@ import control
 import numpy as np
 import pytest
 
-from dobadrc.analysis.intervals import beta_interval
-from dobadrc.analysis.margins import loop_gain, loop_margins
+from dobadrc.analysis import beta_interval, loop_gain, loop_margins
 from dobadrc.cli import main
 from dobadrc.design import design_from_paper, discretize_controller
 
@@ -159,10 +158,8 @@ def test_plant_intervals_bracket_a_stability_change_of_the_linearised_crane(caps
     import json
 
     from dobadrc.experiments.crane import CraneScenario
-    from dobadrc.loop import build
-    from dobadrc.loop.stability import spectral_abscissa
-    from dobadrc.studies.points import SweepPoint
-    from dobadrc.studies.sweep import point_scenario
+    from dobadrc.loop import build, spectral_abscissa
+    from dobadrc.studies import SweepPoint, point_scenario
 
     assert main(["robust", "--crane", "--scheme", "dob_adrc", "--param-interval", "L1",
                  "--json"]) == 0  # fmt: skip
@@ -201,11 +198,10 @@ def test_plant_loop_margins_of_the_linearised_crane():
     # references: the linearised loop itself (its eigenvalues at k = 1), the one-channel
     # beta-scale scan of simulation.robust (independent of the rank-one factorisation), and
     # python-control's stability_margins on the loop gain found
-    from dobadrc.analysis.plant_loops import plant_loop_gain
+    from dobadrc import plant_loop_gain
     from dobadrc.experiments.crane import CraneScenario
-    from dobadrc.loop import build
-    from dobadrc.loop.stability import linearised_loop
-    from dobadrc.studies.robust import beta_scale_interval
+    from dobadrc.loop import build, linearised_loop
+    from dobadrc.studies import beta_scale_interval
 
     sc = CraneScenario().to_scenario("dob_adrc")
     J, _ = linearised_loop(build(sc))
@@ -231,11 +227,10 @@ def test_sampled_plant_loop_margins_match_the_one_channel_scan():
     # the crane's sampled loops (2 ms, Tustin): L_c(z) closed at k = 1 is the loop's transition
     # matrix (measured 7e-22 relative), and both gain margins equal the one-channel beta scan
     # (measured 5e-11 relative: the sampled linearisation is smooth in the gain)
-    from dobadrc.analysis.plant_loops import plant_loop_gain
+    from dobadrc import plant_loop_gain
     from dobadrc.experiments.crane import CraneScenario
-    from dobadrc.loop import build
-    from dobadrc.loop.stability import linearised_loop
-    from dobadrc.studies.robust import beta_scale_interval
+    from dobadrc.loop import build, linearised_loop
+    from dobadrc.studies import beta_scale_interval
 
     sc = CraneScenario(sample_time=2e-3).to_scenario("dob_adrc")
     A, Ts = linearised_loop(build(sc))

@@ -7,7 +7,7 @@ import control
 import numpy as np
 import pytest
 
-from dobadrc.analysis.noise import noise_transfers, rms_input
+from dobadrc.analysis import noise_transfers, rms_input
 from dobadrc.cli import main
 from dobadrc.design import design_from_paper, discretize_controller
 
@@ -80,8 +80,7 @@ def test_h2_norms_against_their_definitions(seed):
     # sum_k g_k^2 of the impulse response g_0 = D, g_k = C A^(k-1) B, iterated here
     from scipy import integrate
 
-    from dobadrc.analysis import LoopGain
-    from dobadrc.analysis.noise import NoiseTransfers
+    from dobadrc.analysis import LoopGain, NoiseTransfers
 
     rng = np.random.default_rng(seed)
     n = 4

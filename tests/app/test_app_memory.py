@@ -28,9 +28,8 @@ def _sliders_alive():
 
 @pytest.fixture(scope="module")
 def model():
-    from dobadrc.app.model import AppModel
-    from dobadrc.experiments.crane import CraneScenario
-    from dobadrc.experiments.crane.as_config import crane_config
+    from dobadrc.app import AppModel
+    from dobadrc.experiments.crane import CraneScenario, crane_config
 
     return AppModel(crane_config(CraneScenario()))
 
@@ -39,7 +38,7 @@ def _pages(model, n, close):
     from bokeh.document import Document
     from panel.io.state import set_curdoc
 
-    from dobadrc.app.page import TuningPage
+    from dobadrc.app import TuningPage
 
     for _ in range(n):
         with set_curdoc(Document()):

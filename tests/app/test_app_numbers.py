@@ -15,8 +15,8 @@ import pytest
 
 pytest.importorskip("panel")
 
+from dobadrc.app import AppModel  # noqa: E402
 from dobadrc.app._numbers import numbers_html  # noqa: E402
-from dobadrc.app.model import AppModel  # noqa: E402
 from dobadrc.design import design_from_paper  # noqa: E402
 
 BETA = 2.0

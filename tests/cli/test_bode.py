@@ -8,7 +8,7 @@ import pytest
 import sympy as sp
 
 from dobadrc.cli import main
-from dobadrc.cli.analysis import BODE_COLUMNS
+from dobadrc.cli._analysis import BODE_COLUMNS
 from dobadrc.design import tuning_from_paper
 from tests.csv_readback import assert_reads_back
 from tests.design.test_sympy_derivation import sympy_roeso_C

@@ -5,10 +5,8 @@ import pytest
 
 from dobadrc._toml import read_toml
 from dobadrc.cli import main
-from dobadrc.config import load_config
-from dobadrc.config.presets import preset_names, preset_path
-from dobadrc.experiments.crane import CraneScenario, load_scenario, simulate_crane
-from dobadrc.experiments.crane.as_config import crane_config
+from dobadrc.config import load_config, preset_names, preset_path
+from dobadrc.experiments.crane import CraneScenario, crane_config, load_scenario, simulate_crane
 from dobadrc.simulation import simulate
 
 
@@ -75,7 +73,7 @@ def test_commands_reading_an_old_file_say_once_how_to_rewrite_it(capsys, tmp_pat
 def test_reproduce_reads_the_crane_preset_and_an_edited_one(tmp_path):
     # the inverse of the experiment's translation: the preset is CraneScenario() itself, and an
     # edited one (another target, sampled, voltage limits, another tuning) is that scenario
-    from dobadrc.experiments.crane.from_config import crane_scenario_from_config
+    from dobadrc.experiments.crane import crane_scenario_from_config
 
     sc, scheme = crane_scenario_from_config(read_toml(str(preset_path("crane"))))
     assert (sc, scheme) == (CraneScenario(), "dob_adrc")

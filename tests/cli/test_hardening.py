@@ -220,7 +220,7 @@ def test_sizes_that_cannot_fit_are_refused_up_front(tmp_path, capsys, argv, msg)
 
 def test_tiny_output_dt_refused_and_allow_large_lifts_the_limit(tmp_path, capsys):
     from dobadrc.loop import allow_large, build
-    from dobadrc.loop.budget import LIMITS
+    from dobadrc.loop._budget import LIMITS
 
     cfg = tmp_path / "c.toml"
     cfg.write_text("[solver]\noutput_dt = 1e-9\n")
@@ -252,7 +252,7 @@ def test_stability_limit_at_small_eps_is_found_and_the_marginal_range_said(capsy
 
 
 def test_a_cold_engine_cache_is_announced(tmp_path, capsys, monkeypatch):
-    import dobadrc.simulation.engines as engines
+    import dobadrc.simulation._engines as engines
 
     simulate(CraneScenario().to_scenario("dob_adrc"), record=False)
     assert engines.engine_is_compiled() is True  # numba wrote its index file by the engine

@@ -93,7 +93,7 @@ def test_interrupt_turned_into_a_library_error_is_an_interrupt(monkeypatch, caps
     import argparse
     import importlib
 
-    cli_main = importlib.import_module("dobadrc.cli.main")  # the module (cli re-exports main)
+    cli_main = importlib.import_module("dobadrc.cli._main")  # the module (cli re-exports main)
 
     def compile_interrupted(args):
         try:
@@ -174,7 +174,7 @@ def test_ctrl_c_during_a_slow_plant_import_ends_the_command_at_once(tmp_path):
 #: a command whose cleanup (the ``finally`` of the interrupted work) takes 5 s
 _SLOW_CLEANUP = """
 import argparse, importlib, sys, time
-cli_main = importlib.import_module("dobadrc.cli.main")
+cli_main = importlib.import_module("dobadrc.cli._main")
 
 def command(args):
     print("ready", flush=True)
@@ -213,7 +213,7 @@ def test_second_ctrl_c_ends_at_once_and_a_slow_cleanup_is_cut_short(second):
 #: the start of the child scripts below: dobadrc's handler ("console") or Python's own
 _PROLOGUE = """
 import argparse, ctypes, gc, importlib, os, signal, sys, time, weakref
-cli_main = importlib.import_module("dobadrc.cli.main")
+cli_main = importlib.import_module("dobadrc.cli._main")
 
 def dropping_callback():  # Ctrl-C lands in code whose exception Python drops
     if sys.argv[1] == "ctypes":  # a ctypes callback (numba's, llvmlite's: seen in CI)
@@ -277,7 +277,7 @@ def test_importing_dobadrc_changes_no_signal_handling():
     code = ("import signal, sys; before = (signal.getsignal(signal.SIGINT), sys.unraisablehook)\n"
             "import importlib, dobadrc, dobadrc._console, dobadrc.__main__\n"
             "args = 'design --scheme roeso_adrc --order 2 --beta 1 --wn 1 --zeta 1 --eps 0.2'\n"
-            "assert importlib.import_module('dobadrc.cli.main').main(args.split()) == 0\n"
+            "assert importlib.import_module('dobadrc.cli._main').main(args.split()) == 0\n"
             "assert (signal.getsignal(signal.SIGINT), sys.unraisablehook) == before\n"
             "print(signal.getsignal(signal.SIGINT) is signal.default_int_handler)")  # fmt: skip
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
@@ -293,7 +293,7 @@ def test_importing_dobadrc_changes_no_signal_handling():
 #: end with status 0); both seen in a stress run of reproduce with random interrupts
 _TRANSFORMED = """
 import argparse, importlib, os, signal, sys, time
-cli_main = importlib.import_module("dobadrc.cli.main")  # the module (dobadrc.cli.main is main)
+cli_main = importlib.import_module("dobadrc.cli._main")  # the module, not the function
 
 def command(args):
     caught = False
@@ -349,7 +349,7 @@ import importlib.abc, os, signal, sys, time
 
 class Finder(importlib.abc.MetaPathFinder):
     def find_spec(self, name, path, target=None):
-        if name != "dobadrc.cli.main":
+        if name != "dobadrc.cli._main":
             return None
         try:
             os.kill(os.getpid(), signal.SIGINT)
@@ -363,7 +363,7 @@ if sys.argv[1] == "console":
     console()
 else:  # the control: Python's own handler
     signal.signal(signal.SIGINT, signal.default_int_handler)
-    importlib.import_module("dobadrc.cli.main")
+    importlib.import_module("dobadrc.cli._main")
 """
 
 
@@ -388,7 +388,7 @@ def test_ctrl_c_turned_into_an_import_error_is_an_interrupt(mode):
 #: reports it itself (cli.main's own handler)
 _INTERRUPTED = """
 import atexit, importlib, os, sys
-cli_main = importlib.import_module("dobadrc.cli.main")  # the module (dobadrc.cli.main is main)
+cli_main = importlib.import_module("dobadrc.cli._main")  # the module, not the function
 from dobadrc._console import report as report_interrupt  # cli.main's own handler
 
 class HalfBuilt:

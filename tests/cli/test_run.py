@@ -125,3 +125,55 @@ def test_the_run_folder_holds_the_complete_config_that_repeats_it(tmp_path, caps
     assert main(["run", str(first / "config.toml"), "--out", str(again)]) == 0
     assert (again / "signals.csv").read_bytes() == (first / "signals.csv").read_bytes()
     capsys.readouterr()
+
+
+def test_a_sweep_summary_holds_the_complete_config_of_its_base(tmp_path, capsys):
+    # sweep --config on summary.json's resolved_config (written back as TOML) is the same
+    # sweep: sweep.csv identical but for the wall-clock column
+    import csv
+    import json
+
+    from dobadrc._toml import dumps
+
+    (tmp_path / "loop.toml").write_text(
+        't_final = 1.0\n[plant]\nkind = "chain"\norder = 2\n[plant.params]\nbeta = 2.0\n'
+        "[[channel]]\norder = 2\nbeta = 2.0\nwn = 4.0\nzeta = 1.0\neps = 0.25\n"
+        'sample_time = 0.01\n[channel.reference]\nkind = "constant"\nvalue = 0.3\n'
+    )
+    sweep = ["--scheme", "dob_adrc", "--beta-scales", "0.5:2:4"]
+    assert main(["sweep", "--config", str(tmp_path / "loop.toml"), *sweep,
+                 "--out", str(tmp_path / "a")]) == 0  # fmt: skip
+    resolved = json.loads((tmp_path / "a" / "summary.json").read_text())["resolved_config"]
+    assert resolved["channel"][0]["discretization"] == "tustin"  # a default, written out
+    (tmp_path / "again.toml").write_text(dumps(resolved))
+    assert main(["sweep", "--config", str(tmp_path / "again.toml"), *sweep,
+                 "--out", str(tmp_path / "b")]) == 0  # fmt: skip
+
+    def rows(d):
+        with open(tmp_path / d / "sweep.csv", newline="") as fh:
+            return [{k: v for k, v in r.items() if "time" not in k} for r in csv.DictReader(fh)]
+
+    assert rows("a") == rows("b") and len(rows("a")) == 4
+    capsys.readouterr()
+
+
+def test_no_plot_imports_no_plotting_library_and_leaves_no_old_figure(tmp_path):
+    # a child process, so that nothing this test session imported counts; the control is the
+    # same run with its figure, which does import matplotlib
+    import subprocess
+    import sys
+
+    cfg = tmp_path / "crane.toml"
+    show = [sys.executable, "-m", "dobadrc", "config", "show", "crane"]
+    cfg.write_text(subprocess.run(show, capture_output=True, text=True, check=True).stdout)
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "run.png").write_bytes(b"an earlier run's figure")
+    probe = ("import sys\nfrom dobadrc.cli import main\n"
+             "assert main(sys.argv[1:]) == 0\nprint('matplotlib' in sys.modules)\n")  # fmt: skip
+    for flags, plots in (["--no-plot"], False), ([], True):
+        r = subprocess.run([sys.executable, "-c", probe, "run", str(cfg), "--out", str(out),
+                            *flags], capture_output=True, text=True)  # fmt: skip
+        assert r.returncode == 0, r.stderr
+        assert r.stdout.strip().splitlines()[-1] == str(plots)
+        assert (out / "run.png").exists() is plots

@@ -110,8 +110,7 @@ def test_errors(argv, capsys, tmp_path, monkeypatch):
 def test_an_interrupted_sweep_ends_its_progress_line(tmp_path, capsys):
     # Ctrl-C after the first chunk: the half-drawn bar ends with a newline, so that the
     # command's "dobadrc: interrupted" starts its own line (it was appended to the bar)
-    from dobadrc.experiments.crane import CraneScenario
-    from dobadrc.experiments.crane.reproduce import crane_sweep
+    from dobadrc.experiments.crane import CraneScenario, crane_sweep
     from dobadrc.studies import grid_points
 
     class Interrupted:

@@ -2,7 +2,7 @@
 
 Reference for every comparison: :meth:`dobadrc.design.DiscreteController.step` (through
 ``run``, the same arithmetic compiled; ``run`` itself is checked against ``step`` here).
-Compiler flags: ``-std=c99 -Wall -Wextra -Werror -pedantic`` (dobadrc.codegen.export.CFLAGS).
+Compiler flags: ``-std=c99 -Wall -Wextra -Werror -pedantic`` (dobadrc.codegen._export.CFLAGS).
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from dobadrc.codegen import export_c, float_error_bound, load_c_controller
-from dobadrc.codegen.export import CFLAGS
+from dobadrc.codegen._export import CFLAGS
 from dobadrc.design import DiscreteController, design_from_paper, discretize_controller
 
 pytestmark = pytest.mark.skipif(shutil.which("cc") is None and shutil.which("gcc") is None,
@@ -174,7 +174,7 @@ def test_documented_float_error_estimates(ts, scheme, channel, printed, digits):
     from dobadrc.codegen import float_error_bound
     from dobadrc.experiments.crane import CraneScenario
     from dobadrc.loop import build
-    from dobadrc.simulation.reference_engine import discrete_controllers
+    from dobadrc.simulation._reference_engine import discrete_controllers
 
     dc = discrete_controllers(build(CraneScenario(sample_time=ts).to_scenario(scheme)))[channel]
     assert abs(float_error_bound(dc) - printed) <= digits

@@ -3,7 +3,7 @@
 Run from the repository root: ``python tests/data/make_crane_pins.py tests/data/crane_pins.json``.
 
 Why a second file: the integrator now evaluates a segment's last stage one ulp before its
-end (the left limit at a break, see ``simulation/integrator.py``), which removed rejected
+end (the left limit at a break, see ``simulation/_integrator.py``), which removed rejected
 steps at the step disturbances and moved the crane's ISEs by at most 4.1e-6 relative (the
 old values were off by up to 3.5e-6 against the reference engine at rtol 1e-11, the new ones
 by 1e-9).  ``test_pins.py`` pins today's numbers from this file (exactly on the platform that
@@ -20,8 +20,8 @@ sys.path.insert(0, str(pathlib.Path(__file__).parents[2]))
 import numpy as np  # noqa: E402
 
 from dobadrc.experiments.crane import CraneScenario, simulate_crane  # noqa: E402
-from dobadrc.experiments.crane.reproduce import crane_sweep  # noqa: E402
-from dobadrc.experiments.crane.sampled_study import sampled_study  # noqa: E402
+from dobadrc.experiments.crane import crane_sweep  # noqa: E402
+from dobadrc.experiments.crane import sampled_study  # noqa: E402
 from dobadrc.studies import SweepPoint, grid_points  # noqa: E402
 from tests.experiments.crane.test_pins import OLD, SCHEMES, _scenario  # noqa: E402
 from tests.pins import numerics_platform  # noqa: E402

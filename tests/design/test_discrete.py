@@ -18,7 +18,7 @@ from dobadrc.design import (
     polynomial_from_poles,
     tuning_from_paper,
 )
-from dobadrc.design.discrete.controller import solve_limited
+from dobadrc.design.discrete import solve_limited
 
 # distinct poles, so eigenvalues can be matched one to one
 TUN = Tuning(

@@ -13,8 +13,7 @@ import sympy as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from dobadrc.analysis import sampled_loop
-from dobadrc.analysis.loops import nominal_loop
+from dobadrc.analysis import nominal_loop, sampled_loop
 from dobadrc.design import (
     LESOADRC,
     ROESOADRC,

@@ -7,7 +7,7 @@ closed loop built from the realisation and the integrator chain (:func:`nominal_
 import numpy as np
 import pytest
 
-from dobadrc.analysis.loops import nominal_loop
+from dobadrc.analysis import nominal_loop
 from dobadrc.design import (
     PID,
     ROESOADRC,

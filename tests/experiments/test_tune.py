@@ -11,8 +11,8 @@ import pytest
 
 from dobadrc._toml import dumps
 from dobadrc.cli import main
-from dobadrc.config.parser import load_config
-from dobadrc.studies.tune import pareto_front
+from dobadrc.config import load_config
+from dobadrc.studies import pareto_front
 from tests.csv_readback import assert_reads_back
 
 from ..configs import PENDULUM

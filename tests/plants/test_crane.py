@@ -7,6 +7,7 @@ from scipy.integrate import solve_ivp
 
 from dobadrc.plants.crane import (
     CraneParams,
+    crane_iosystem,
     end_effector,
     flat_output_rows,
     holding_inputs,
@@ -18,8 +19,7 @@ from dobadrc.plants.crane import (
     rest_pose,
     state_derivative,
 )
-from dobadrc.plants.crane.equations import P_KM1, P_RM1
-from dobadrc.plants.crane.iosystem import crane_iosystem
+from dobadrc.plants.crane._equations import P_KM1, P_RM1
 
 from .table_i import T  # expected values typed from the paper, not CraneParams
 
@@ -207,7 +207,7 @@ def test_input_gains_are_the_same_on_every_cpu():
     # independent: sympy solves M(0) x = e_tau in exact rationals of the same floats; the
     # gains must be that exact value rounded once (LAPACK's solve differs in the last bits
     # between CPUs, and the crane preset stores the betas)
-    from dobadrc.plants.crane.statics import _mass_matrix_full
+    from dobadrc.plants.crane._statics import _mass_matrix_full
 
     M0 = sp.Matrix(3, 3, [sp.Rational(float(v)) for v in _mass_matrix_full(PA, (0, 0, 0)).ravel()])
     k = sp.Matrix(1, 3, [sp.Rational(float(v)) for v in potential_hessian(PA)[2]])

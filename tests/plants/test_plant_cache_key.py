@@ -12,7 +12,7 @@ import sys
 import pytest
 
 from dobadrc.cli import main
-from dobadrc.config.parser import load_config
+from dobadrc.config import load_config
 from dobadrc.simulation import simulate
 
 PLANT = """

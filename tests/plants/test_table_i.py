@@ -10,7 +10,7 @@ import math
 import numpy as np
 
 from dobadrc.plants.crane import CraneParams
-from dobadrc.simulation.metrics import tracking_metrics
+from dobadrc.simulation import tracking_metrics
 
 from .table_i import MOTOR, TABLE_I
 

@@ -15,9 +15,8 @@ from dobadrc import (
     pendulum,
     simulate,
 )
-from dobadrc.analysis.loops import nominal_loop
-from dobadrc.experiments.crane import CraneScenario, simulate_crane
-from dobadrc.experiments.crane.runs import end_effector_error
+from dobadrc.analysis import nominal_loop
+from dobadrc.experiments.crane import CraneScenario, end_effector_error, simulate_crane
 
 
 def _pendulum(scheme, **kw):

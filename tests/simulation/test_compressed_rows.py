@@ -15,8 +15,8 @@ from hypothesis import strategies as st
 
 from dobadrc.experiments.crane import CraneScenario
 from dobadrc.loop import build
-from dobadrc.loop.arrays import compressed_rows, stack
-from dobadrc.loop.rhs import loop_rhs_arrays, make_work
+from dobadrc.loop._arrays import compressed_rows, stack
+from dobadrc.loop._rhs import loop_rhs_arrays, make_work
 
 
 @settings(max_examples=60, deadline=None)

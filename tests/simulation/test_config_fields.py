@@ -14,8 +14,8 @@ import warnings
 
 import pytest
 
-from dobadrc.config.parser import scenario_from_config
-from dobadrc.experiments.crane.scenario_file import scenario_from_dict
+from dobadrc.config import scenario_from_config
+from dobadrc.experiments.crane import scenario_from_dict
 from dobadrc.loop import build
 
 BAD = ["x", [1, 2], [], -1, 0, 1e308, -1e308, True, {"a": 1}, math.nan, math.inf, 2.5, 10**30]

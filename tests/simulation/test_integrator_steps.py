@@ -21,8 +21,8 @@ import numpy as np
 import pytest
 
 from dobadrc import Channel, ConstantReference, Scenario, SineDisturbance, chain, simulate
-from dobadrc.loop.arrays import build
-from dobadrc.simulation.reference_engine import _rhs_callable
+from dobadrc.loop import build
+from dobadrc.simulation._reference_engine import _rhs_callable
 
 C = [0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0]
 A = [

@@ -18,8 +18,8 @@ import pytest
 
 from dobadrc.experiments.crane import CraneScenario
 from dobadrc.loop import build
-from dobadrc.loop.rhs import loop_rhs_arrays, make_work
-from dobadrc.loop.stability import (
+from dobadrc.loop._rhs import loop_rhs_arrays, make_work
+from dobadrc.loop._stability import (
     _quiet,
     _t_settled,
     linearised_loop,
@@ -65,7 +65,7 @@ _CHILD = """
 import json
 from dobadrc.experiments.crane import CraneScenario
 from dobadrc.loop import build
-from dobadrc.loop.stability import spectral_abscissa
+from dobadrc.loop import spectral_abscissa
 out = {}
 for scheme in ("roeso_adrc", "dob_adrc"):
     for ts in (None, 2e-3):

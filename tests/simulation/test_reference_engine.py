@@ -8,9 +8,9 @@ import math
 
 import pytest
 
-from dobadrc.experiments.crane.scenario import CraneScenario
+from dobadrc.experiments.crane import CraneScenario
 from dobadrc.simulation import simulate
-from dobadrc.simulation.reference_engine import left_limit
+from dobadrc.simulation._reference_engine import left_limit
 
 
 def test_left_limit_evaluates_just_before_the_break():

@@ -11,9 +11,8 @@ import pytest
 
 from dobadrc.cli import main
 from dobadrc.experiments.crane import CraneScenario
-from dobadrc.plants.crane.plant import UNCERTAIN_PARAMS
-from dobadrc.studies import SweepPoint, run_sweep
-from dobadrc.studies.robust import param_scale_interval, robust_set
+from dobadrc.plants.crane import UNCERTAIN_PARAMS
+from dobadrc.studies import SweepPoint, param_scale_interval, robust_set, run_sweep
 
 NAMES = list(UNCERTAIN_PARAMS)
 
@@ -73,7 +72,7 @@ def test_robust_command_reports_the_set(tmp_path, capsys):
     r = robust_set(CraneScenario().to_scenario("dob_adrc"), 0.1, ["L1", "lc2", "m2"], samples=64)
     assert d["stable_fraction"] == r.stable_fraction and d["samples"] == 64
     assert d["worst"] == pytest.approx(r.worst())
-    from dobadrc.analysis.plant_loops import plant_loop_margins
+    from dobadrc import plant_loop_margins
 
     m = plant_loop_margins(CraneScenario().to_scenario("dob_adrc"), "y1")
     assert d["channel_margins"]["y1"]["phase_margin_deg"] == m.phase_margin_deg

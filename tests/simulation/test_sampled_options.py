@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from dobadrc.config.parser import scenario_from_config
+from dobadrc.config import scenario_from_config
 from dobadrc.simulation import simulate
 
 OPTIONS = {

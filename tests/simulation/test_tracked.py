@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from dobadrc.cli import main
-from dobadrc.config.parser import load_config
+from dobadrc.config import load_config
 from dobadrc.simulation import simulate
 
 from ..configs import QUAD_PY as QUAD

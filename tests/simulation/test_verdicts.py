@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from dobadrc.cli import main
-from dobadrc.config.parser import scenario_from_config
+from dobadrc.config import scenario_from_config
 from dobadrc.design import design_from_paper, discretize_controller
 from dobadrc.experiments.crane import CraneScenario, simulate_crane
 from dobadrc.simulation import simulate

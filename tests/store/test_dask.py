@@ -13,7 +13,7 @@ import pytest
 distributed = pytest.importorskip("distributed")
 
 from dobadrc.cli import main  # noqa: E402
-from dobadrc.config.parser import load_config  # noqa: E402
+from dobadrc.config import load_config  # noqa: E402
 from dobadrc.store import DaskExecutor, open_store  # noqa: E402
 from dobadrc.studies import grid_points, run_sweep  # noqa: E402
 

@@ -12,11 +12,10 @@ import sys
 
 import pytest
 
-from dobadrc.config.parser import load_config
+from dobadrc.config import load_config
 from dobadrc.experiments.crane import CraneScenario
-from dobadrc.store.keys import base_digest, canonical, digest, point_key
-from dobadrc.studies import SweepPoint
-from dobadrc.studies.sweep import SweepJob
+from dobadrc.store._keys import base_digest, canonical, digest, point_key
+from dobadrc.studies import SweepJob, SweepPoint
 
 
 def _job(scenario=None, **kw):
@@ -38,8 +37,8 @@ def test_same_spec_same_key_in_another_process():
     base = base_digest(_job())
     code = (
         "from dobadrc.experiments.crane import CraneScenario\n"
-        "from dobadrc.studies.sweep import SweepJob\n"
-        "from dobadrc.store.keys import base_digest\n"
+        "from dobadrc.studies._sweep import SweepJob\n"
+        "from dobadrc.store._keys import base_digest\n"
         "sc = CraneScenario().to_scenario()\n"
         "print(base_digest(SweepJob(sc, 'fast', 1e-8, 1e-8, ())))"
     )

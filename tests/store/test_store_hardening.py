@@ -14,7 +14,7 @@ import pytest
 
 from dobadrc.cli import main
 from dobadrc.store import StoreError, open_store
-from dobadrc.store.tables import iter_rows
+from dobadrc.store._tables import iter_rows
 
 from ..configs import PENDULUM
 
@@ -67,7 +67,7 @@ def test_a_deleted_row_is_not_called_complete(stored, capsys):
 def test_a_healthy_store_in_a_read_only_folder_reads(stored, capsys, monkeypatch):
     # a read-only file system, as the store code sees it: its folder is not writable (root,
     # who runs CI, cannot be kept out of a folder by its mode, so the check is patched)
-    from dobadrc.store import sqlite as store_sqlite
+    from dobadrc.store import _sqlite as store_sqlite
 
     real = os.access
     folder = str(stored.parent)

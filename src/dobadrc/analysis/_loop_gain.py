@@ -29,7 +29,7 @@ class LoopGain:
     polynomial coefficients are not: n poles at s = 0, or at z = 1).  ``B`` and ``C`` may be
     given as vectors or as python-control's ``(n, 1)`` / ``(1, n)`` arrays, ``D`` as a
     number or a ``(1, 1)`` array; a static gain has ``A`` of shape ``(0, 0)``.  The noise
-    transfers of :mod:`dobadrc.analysis.noise` are SISO systems of this type too.
+    transfers of :mod:`dobadrc.analysis._noise` are SISO systems of this type too.
 
     Examples
     --------

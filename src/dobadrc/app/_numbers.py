@@ -19,7 +19,7 @@ def _fmt(v, unit="", digits=4):
 
 
 def numbers_html(ev, gen: int) -> str:
-    """The table of evaluation ``ev`` (:class:`~dobadrc.app.model.Evaluation`), update ``gen``."""
+    """The table of evaluation ``ev`` (:class:`~dobadrc.app.Evaluation`), update ``gen``."""
     if not ev.ok:
         return f'<div id="message" style="color:#b00">{html.escape(ev.message)}</div>'
     verdict = "stable" if ev.stable else "unstable"

@@ -6,9 +6,9 @@ it with the system's C compiler and returns a :class:`CController` that the samp
 reference engine steps in place of the Python controller.
 """
 
-from .c_source import c_source, check_c_name
-from .export import CController, compile_c, export_c, float_error_bound, load_c_controller
-from .pil import compare_pil, export_loop_controllers, simulate_pil
+from ._c_source import c_source, check_c_name
+from ._export import CController, compile_c, export_c, float_error_bound, load_c_controller
+from ._pil import compare_pil, export_loop_controllers, simulate_pil
 
 __all__ = [
     "CController",

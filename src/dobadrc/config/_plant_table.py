@@ -1,6 +1,6 @@
 """The ``[plant]`` table of a config: a Python file or module, an LTI system, or a built-in
 plant with its parameters (a config is code where it names a Python file: see
-:mod:`dobadrc.config.parser`)."""
+:mod:`dobadrc.config._parser`)."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ import numpy as np
 from .._files import protect
 from ..plants import BUILTIN, Plant
 from ._fields import as_index, as_kind, as_number, as_table, as_vector, check_unknown, field_error
-from .schema import table
+from ._schema import table
 
 __all__ = ["plant_from_table"]
 

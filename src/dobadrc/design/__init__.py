@@ -7,26 +7,27 @@ inputs ``(e, u_applied)``.
 
 import numpy as np
 
-from .discrete.controller import (
-    DISCRETIZATIONS,
-    DiscreteController,
-    DiscreteSystem,
-    chain_zoh,
-    discretize,
-)
-from .discrete.direct import direct_design, discretize_controller
-from .dob import DOBADRC, DisturbanceObserver, compose_dob_adrc
-from .leso import LESOADRC, LESOTuning
-from .linear import LinearSystem, Polynomial
-from .pid import PID
-from .polynomials import (
+from ._describe import describe, format_description
+from ._dob import DOBADRC, DisturbanceObserver, compose_dob_adrc
+from ._leso import LESOADRC, LESOTuning
+from ._linear import LinearSystem, Polynomial
+from ._pid import PID
+from ._polynomials import (
     Tuning,
     bandwidth_polynomial,
     hurwitz_polynomial,
     polynomial_from_poles,
     tuning_from_paper,
 )
-from .roeso import ROESOADRC, ReducedOrderESO, roeso_matrices
+from ._roeso import ROESOADRC, ReducedOrderESO, roeso_matrices
+from .discrete._controller import (
+    DISCRETIZATIONS,
+    DiscreteController,
+    DiscreteSystem,
+    chain_zoh,
+    discretize,
+)
+from .discrete._direct import direct_design, discretize_controller
 
 #: Every controller by scheme name; each class has ``from_paper(n, beta, wn, zeta, eps, eps_on)``.
 SCHEMES = {"roeso_adrc": ROESOADRC, "dob_adrc": DOBADRC, "leso_adrc": LESOADRC, "pid": PID}
@@ -77,31 +78,33 @@ def design_from_bandwidths(scheme: str, n, beta, *, wc, wo):
 
 
 __all__ = [
-    "DISCRETIZATIONS",
-    "DOBADRC",
-    "LESOADRC",
-    "LESOTuning",
-    "PID",
-    "design_from_bandwidths",
-    "design_from_paper",
-    "DiscreteController",
-    "DiscreteSystem",
+    "bandwidth_polynomial",
     "chain_zoh",
     "compose_dob_adrc",
+    "describe",
+    "design_from_bandwidths",
+    "design_from_paper",
     "direct_design",
+    "DiscreteController",
+    "DiscreteSystem",
+    "DISCRETIZATIONS",
     "discretize",
     "discretize_controller",
     "DisturbanceObserver",
+    "DOBADRC",
+    "format_description",
+    "hurwitz_polynomial",
+    "LESOADRC",
+    "LESOTuning",
     "LinearSystem",
+    "make_controller",
+    "PID",
     "Polynomial",
-    "ROESOADRC",
+    "polynomial_from_poles",
     "ReducedOrderESO",
+    "roeso_matrices",
+    "ROESOADRC",
     "SCHEMES",
     "Tuning",
-    "bandwidth_polynomial",
-    "hurwitz_polynomial",
-    "make_controller",
-    "polynomial_from_poles",
-    "roeso_matrices",
     "tuning_from_paper",
 ]

@@ -6,8 +6,27 @@ Nothing here integrates: the engine (:mod:`dobadrc.simulation`) and the linear a
 (:mod:`dobadrc.analysis`) stand on this package, never the other way round.
 """
 
-from .arrays import RunSetup, build
-from .budget import allow_large
-from .scenario import Channel, Scenario, SolverSettings
+from ._arrays import RunSetup, build
+from ._budget import allow_large
+from ._scenario import Channel, Scenario, SolverSettings
+from ._stability import (
+    holding_rest,
+    linearised_loop,
+    operating_point,
+    operating_point_summary,
+    spectral_abscissa,
+)
 
-__all__ = ["Channel", "RunSetup", "Scenario", "SolverSettings", "allow_large", "build"]
+__all__ = [
+    "allow_large",
+    "build",
+    "Channel",
+    "holding_rest",
+    "linearised_loop",
+    "operating_point",
+    "operating_point_summary",
+    "RunSetup",
+    "Scenario",
+    "SolverSettings",
+    "spectral_abscissa",
+]

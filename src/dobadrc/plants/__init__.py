@@ -3,22 +3,25 @@ library (the paper's crane with its DC motors in :mod:`dobadrc.plants.crane`, a 
 DC motor, a two-mass drive and the integrator chain).  Plants know nothing of controllers or
 engines."""
 
-from .base import Plant, PlantCompileWarning, PlantError
+from ._base import Plant, PlantCompileWarning, PlantError, as_pointer, kernel_signature
+from ._library import BUILTIN, chain, dc_motor, pendulum, two_mass
+from ._lti import lti_matrices, lti_plant
 from .crane import crane_plant
-from .library import BUILTIN, chain, dc_motor, pendulum, two_mass
-from .lti import lti_matrices
 
 BUILTIN = {**BUILTIN, "crane": crane_plant}
 
 __all__ = [
+    "as_pointer",
     "BUILTIN",
-    "Plant",
-    "PlantCompileWarning",
-    "PlantError",
     "chain",
     "crane_plant",
     "dc_motor",
+    "kernel_signature",
     "lti_matrices",
+    "lti_plant",
     "pendulum",
+    "Plant",
+    "PlantCompileWarning",
+    "PlantError",
     "two_mass",
 ]

@@ -2,8 +2,20 @@
 DOP853 as the reference), the two engines over the loop model of :mod:`dobadrc.loop`,
 results with their metrics, verdicts and plots."""
 
-from .engines import ENGINES, run_batch, simulate
-from .metrics import tracking_metrics
-from .result import SimulationResult
+from ._engines import ENGINES, run_batch, simulate
+from ._metrics import tracking_metrics
+from ._plotting import plot_channels
+from ._result import SimulationResult
+from ._specs import response_specs
+from ._tracking import tracking
 
-__all__ = ["ENGINES", "SimulationResult", "run_batch", "simulate", "tracking_metrics"]
+__all__ = [
+    "ENGINES",
+    "plot_channels",
+    "response_specs",
+    "run_batch",
+    "simulate",
+    "SimulationResult",
+    "tracking",
+    "tracking_metrics",
+]

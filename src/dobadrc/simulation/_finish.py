@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..loop.stability import spectral_abscissa
-from . import integrator as I
-from .result import SimulationResult
-from .tracking import tail_times
+from ..loop._stability import spectral_abscissa
+from . import _integrator as I
+from ._result import SimulationResult
+from ._tracking import tail_times
 
 __all__ = ["STATUS_TEXT", "finish", "n_samples", "recorded_times"]
 
@@ -29,7 +29,7 @@ def n_samples(setup) -> int:
 
 def recorded_times(setup, record: bool) -> np.ndarray:
     """The output samples an engine records: all of them, or only the tail from which the
-    ``tracked`` verdict is judged (:func:`~dobadrc.simulation.tracking.tail_times`)."""
+    ``tracked`` verdict is judged (:func:`~dobadrc.simulation._tracking.tail_times`)."""
     return setup.t_out if record else tail_times(setup)
 
 

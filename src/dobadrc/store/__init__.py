@@ -8,10 +8,10 @@ computed twice), a Dask executor, and export to pandas / CSV / Parquet.
         run_sweep(scenario, points, store=store, executor=dask)
 """
 
-from .dask import DaskExecutor, parse_dask_address
-from .keys import canonical, digest, point_key
-from .sqlite import ResultStore, StoreError, open_store
-from .tables import load, summary
+from ._dask import DaskExecutor, parse_dask_address
+from ._keys import canonical, digest, point_key
+from ._sqlite import ResultStore, StoreError, open_store
+from ._tables import load, summary
 
 __all__ = [
     "DaskExecutor",

@@ -7,9 +7,8 @@ import tomllib
 import pytest
 
 from dobadrc._toml import dumps
-from dobadrc.config.parser import scenario_from_config
-from dobadrc.experiments.crane import CraneScenario, simulate_crane
-from dobadrc.experiments.crane.as_config import crane_config
+from dobadrc.config import scenario_from_config
+from dobadrc.experiments.crane import CraneScenario, crane_config, simulate_crane
 from dobadrc.simulation import simulate
 
 

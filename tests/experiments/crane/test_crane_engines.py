@@ -4,11 +4,10 @@ import numpy as np
 import pytest
 
 from dobadrc.experiments.crane import CraneScenario as Scenario
+from dobadrc.experiments.crane import crane_sweep
 from dobadrc.experiments.crane import simulate_crane as simulate
-from dobadrc.experiments.crane.reproduce import crane_sweep
-from dobadrc.studies import grid_points
-from dobadrc.studies.points import SweepPoint, monte_carlo_points, parse_range
-from dobadrc.studies.sweep import _fast_batch
+from dobadrc.studies import SweepPoint, grid_points, monte_carlo_points, parse_range
+from dobadrc.studies._sweep import _fast_batch
 
 
 @pytest.mark.parametrize("beta_scale", [1.0, 0.5, 1.5])
@@ -33,7 +32,7 @@ def test_dense_output_tableau_matches_scipy():
     # the kernel's DP5 coefficients are the standard ones (cross-checked with scipy's RK45)
     from scipy.integrate._ivp.rk import RK45
 
-    from dobadrc.simulation import integrator as K
+    from dobadrc.simulation import _integrator as K
 
     np.testing.assert_allclose(K._P, RK45.P, rtol=1e-15)
     np.testing.assert_allclose(K._E, RK45.E, rtol=1e-15)
@@ -108,7 +107,7 @@ def test_loop_rhs_equals_independent_numpy_rhs(scheme, kw):
     """The compiled loop RHS against one written here from the design objects and the
     crane's numpy ``state_derivative`` (independent of the engine's arrays)."""
     from dobadrc.loop import build
-    from dobadrc.loop.rhs import loop_rhs_arrays, make_work
+    from dobadrc.loop._rhs import loop_rhs_arrays, make_work
     from dobadrc.plants.crane import state_derivative
 
     sc = Scenario(**kw)

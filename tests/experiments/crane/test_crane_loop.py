@@ -5,9 +5,8 @@ import numpy as np
 import pytest
 
 from dobadrc.experiments.crane import CraneScenario as Scenario
-from dobadrc.experiments.crane import crane_record
+from dobadrc.experiments.crane import crane_record, load_scenario, scenario_from_dict
 from dobadrc.experiments.crane import simulate_crane as simulate
-from dobadrc.experiments.crane.scenario_file import load_scenario, scenario_from_dict
 from dobadrc.loop import SolverSettings
 
 SCHEMES = ("roeso_adrc", "dob_adrc")

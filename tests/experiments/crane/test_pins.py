@@ -22,8 +22,7 @@ import pathlib
 import numpy as np
 import pytest
 
-from dobadrc.experiments.crane import CraneScenario, simulate_crane
-from dobadrc.experiments.crane.reproduce import crane_sweep
+from dobadrc.experiments.crane import CraneScenario, crane_sweep, simulate_crane
 from dobadrc.studies import SweepPoint, grid_points
 from tests import pins as P
 
@@ -88,7 +87,7 @@ def test_monte_carlo_sample_unchanged():
 
 
 def test_sampled_study_and_instability_onsets_unchanged():
-    from dobadrc.experiments.crane.sampled_study import sampled_study
+    from dobadrc.experiments.crane import sampled_study
 
     st = sampled_study(CraneScenario(disturbance="voltage"))
     pin = PINS["sampled_study"]

@@ -1,9 +1,9 @@
 """The comparison study: ROESO-ADRC, DOB+ADRC, LESO-ADRC and PID on the crane and the
 built-in plants (``dobadrc compare``)."""
 
-from .cases import CASES, CompareCase, case_by_name
-from .report import LABELS, run_compare
-from .study import (
+from ._cases import CASES, CompareCase, case_by_name
+from ._report import LABELS, run_compare
+from ._study import (
     COLUMNS,
     CompareSettings,
     Variant,

@@ -1,0 +1,170 @@
+"""What the tuning page computes, without the page: a configuration in, an evaluation out.
+
+The page's state *is* a configuration dict (the TOML of ``dobadrc run``): every widget edits
+one key of it, :meth:`AppModel.evaluate` builds the scenario from it exactly as ``dobadrc
+run`` does (same parser, the plant built once at start), and "Export" writes it.  So the ISE
+the page shows is the ISE ``dobadrc run`` gives for the exported file.
+
+::
+
+    widgets --edit--> config dict --scenario_from_config--> Scenario --simulate--> result
+                          |                                    |
+                          +--> TOML (export)                   +--> per channel: controller
+                                                                     -> Bode, margins, interval
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .._toml import dumps
+from ..config._parser import scenario_from_config
+from ..simulation import simulate
+
+__all__ = ["AppModel", "ChannelAnalysis", "Evaluation"]
+
+#: Bode grid [rad/s]
+OMEGA = np.logspace(-2, 3, 300)
+
+
+@dataclass
+class ChannelAnalysis:
+    """One channel's linear analysis on its nominal chain ``e^(n) = beta u + xi``.
+
+    ``bode``: label -> magnitude [dB] on :data:`OMEGA` (``e/xi``, the disturbance estimate
+    ``z/xi`` and its residual where the scheme has them); ``margins``: the numbers of
+    :class:`~dobadrc.analysis.LoopMargins` and the beta-scale interval (``None`` where a margin
+    does not exist; the analysis of the sampled loop when the channel is sampled).
+    """
+
+    bode: dict
+    margins: dict | None = None
+
+
+@dataclass
+class Evaluation:
+    """One evaluation of a configuration (what the page shows)."""
+
+    config: dict
+    ok: bool
+    message: str = ""
+    ise: dict = field(default_factory=dict)
+    stable: bool | None = None
+    status: str = ""
+    run_time_s: float = math.nan
+    signals: dict = field(default_factory=dict)
+    analysis: dict = field(default_factory=dict)
+    result: object = None
+
+    def csv(self) -> str:
+        """The recorded response as CSV (``SimulationResult.to_csv``; empty when refused)."""
+        return self.result.to_csv() if self.result is not None else ""
+
+
+def _db(values) -> np.ndarray:
+    with np.errstate(divide="ignore"):
+        return 20.0 * np.log10(np.abs(values))
+
+
+def _bode(controller) -> dict:
+    s = 1j * OMEGA
+    out = {"e/xi": _db(controller.e_xi()(s))}
+    if hasattr(controller, "z_xi"):
+        z = controller.z_xi()(s)
+        out["z/xi (estimate)"] = _db(z)
+        res = controller.residual_xi()(s) if hasattr(controller, "residual_xi") else 1.0 - z
+        out["residual"] = _db(res)
+    return out
+
+
+def _margins(channel, controller) -> dict:
+    from ..analysis import beta_interval, loop_gain, loop_margins
+    from ..design import discretize_controller
+
+    dc = None
+    if channel.sample_time is not None:
+        dc = discretize_controller(controller, channel.sample_time, channel.discretization)
+    m = loop_margins(loop_gain(controller, dc, channel.delay))
+    iv = beta_interval(controller, dc, channel.delay)
+    return {
+        "gain_margin_lower": m.gain_margin_lower,
+        "gain_margin_upper": m.gain_margin_upper,
+        "phase_margin_deg": m.phase_margin_deg,
+        "crossover_rad_s": m.crossover_rad_s,
+        "delay_margin_s": m.delay_margin_s,
+        "disk_margin": m.disk_margin,
+        "beta_scale_min": iv["beta_scale_min"],
+        "beta_scale_max": iv["beta_scale_max"],
+    }
+
+
+class AppModel:
+    """The page's computation for one plant.
+
+    Parameters
+    ----------
+    config : dict
+        The starting configuration (TOML-shaped, as :func:`~dobadrc.load_config` reads).
+    base_dir : str
+        Folder a ``kind = "python"`` plant's ``file`` is relative to.  The plant is built
+        (its file imported) once, here; the page never changes ``[plant]``.
+    """
+
+    def __init__(self, config: dict, base_dir: str = "."):
+        self.config = copy.deepcopy(config)
+        self.base_dir = base_dir
+        self.plant = scenario_from_config(self.config, base_dir).plant
+        self._margins = {}
+
+    def scenario(self, config: dict):
+        """The scenario of ``config`` on this model's plant (``[plant]`` is ignored)."""
+        cfg = {**config, "plant": self.config["plant"]}
+        return scenario_from_config(cfg, self.base_dir, plant=self.plant)
+
+    def evaluate(self, config: dict) -> Evaluation:
+        """Simulate ``config`` (fast engine, recorded) and draw every channel's Bode data
+        (the margins come separately: :meth:`margins`).
+
+        A configuration the parser refuses is an evaluation with ``ok = False`` and the
+        parser's one-line message, never an exception.
+        """
+        config = copy.deepcopy(config)
+        try:
+            sc = self.scenario(config)
+        except ValueError as exc:
+            return Evaluation(config, False, str(exc))
+        t0 = time.perf_counter()
+        res = simulate(sc)
+        run_time = time.perf_counter() - t0
+        ev = Evaluation(config, True, ise={n: res.ISE(n) for n in sc.channel_names},
+                        stable=bool(res.stable), status=res.status, run_time_s=run_time,
+                        result=res)  # fmt: skip
+        ev.signals = res.signals()
+        for name, ch in zip(sc.channel_names, sc.channels, strict=True):
+            ev.analysis[name] = ChannelAnalysis(_bode(ch.design()))
+        return ev
+
+    def margins(self, ev: Evaluation) -> None:
+        """Fill in the margins and beta interval of every channel of ``ev`` (cached per
+        channel configuration: moving one channel's slider recomputes only that channel)."""
+        sc = ev.result.scenario
+        for k, (name, ch) in enumerate(zip(sc.channel_names, sc.channels, strict=True)):
+            key = json.dumps(ev.config["channel"][k], sort_keys=True, default=str)
+            if key not in self._margins:
+                try:
+                    self._margins[key] = _margins(ch, ch.design())
+                except (ValueError, np.linalg.LinAlgError) as exc:
+                    self._margins[key] = {"error": str(exc)}
+                if len(self._margins) > 512:
+                    self._margins.pop(next(iter(self._margins)))
+            ev.analysis[name].margins = self._margins[key]
+
+    def toml(self, config: dict) -> str:
+        """``config`` as the TOML file ``dobadrc run`` accepts."""
+        return dumps({**config, "plant": self.config["plant"]})

@@ -1,0 +1,377 @@
+"""The closed loop a user describes: SISO :class:`Channel` objects on a :class:`Plant`, the
+exogenous disturbances, and the :class:`Scenario` that bundles them with the horizon.
+
+Each channel closes one loop (any number of them, on distinct plant inputs)::
+
+    r(t) --> [ u_ff = gain * r^(n)(t) ] --------------(+)--> u[input] --(+ d(t))--> +-------+
+    e = y[output] - r(t) --> [ controller C ] -- u ---^                             | plant |
+                                                                                    +-------+
+
+``gain = 1 / (beta_scale * beta)`` by default (SPEC's feedforward from the nominal model),
+the controller is any dobadrc design object (inputs ``e, u_applied``; first output ``u``)
+or a scheme name plus tuning, built for ``beta_scale * beta``.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from .._validation import check_order
+from .._vocabulary import DEFAULT_DISCRETIZATION
+from ..design import (
+    DISCRETIZATIONS,
+    SCHEMES,
+    LESOTuning,
+    Tuning,
+    design_from_paper,
+    make_controller,
+)
+from ..references import ConstantReference, FunctionReference, RestToRest
+
+__all__ = ["Channel", "Scenario", "SolverSettings"]
+
+
+#: the tolerances the engines accept: looser than RTOL_MAX the error control no longer
+#: bounds anything (rtol 0.1 gave a negative ISE), tighter than RTOL_MIN is below the
+#: rounding of a double over a run
+RTOL_MIN, RTOL_MAX = 1e-14, 1e-3
+ATOL_MAX = 1e-2
+
+
+def check_tolerances(rtol, atol) -> None:
+    """Refuse tolerances outside ``RTOL_MIN <= rtol <= RTOL_MAX``, ``0 < atol <= ATOL_MAX``."""
+    for name, v, lo, hi in (("rtol", rtol, RTOL_MIN, RTOL_MAX), ("atol", atol, 0.0, ATOL_MAX)):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not (lo <= v <= hi and v > 0):
+            raise ValueError(f"solver {name} must be a number in [{lo:g}, {hi:g}] (got {v!r})")
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    """Integrator tolerances, step budget and the sampling of recorded signals [s].
+
+    ``rtol`` in ``[1e-14, 1e-3]``, ``atol`` in ``(0, 1e-2]`` (:func:`check_tolerances`)."""
+
+    rtol: float = 1e-8
+    atol: float = 1e-8
+    output_dt: float = 0.01
+    max_steps: int = 2_000_000
+    #: the error RMS divides by this many states (None: the run's state count)
+    norm_size: int | None = None
+
+    def __post_init__(self):
+        check_tolerances(self.rtol, self.atol)
+        for name in ("output_dt",):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 < v < math.inf:
+                raise ValueError(f"solver {name} must be a finite number > 0 (got {v!r})")
+        if not isinstance(self.max_steps, int) or self.max_steps < 1:
+            raise ValueError(f"solver max_steps must be an integer >= 1 (got {self.max_steps!r})")
+        if self.norm_size is not None and (
+            not isinstance(self.norm_size, int) or self.norm_size < 1
+        ):
+            raise ValueError(f"solver norm_size must be an integer >= 1 (got {self.norm_size!r})")
+
+
+@functools.lru_cache(maxsize=4096)
+def _designed(scheme, n, beta, tuning_key, eps_on):
+    if isinstance(tuning_key, tuple):  # the paper's (wn, zeta, eps), at matched bandwidth
+        wn, zeta, eps = tuning_key
+        return design_from_paper(scheme, n, beta, wn=wn, zeta=zeta, eps=eps, eps_on=eps_on)
+    return make_controller(scheme, n, beta, tuning=tuning_key)
+
+
+@dataclass(frozen=True)
+class Channel:
+    """One SISO loop: plant output ``output`` controlled through plant input ``input``.
+
+    Parameters
+    ----------
+    output, input : int
+        Indices into the plant's ``y`` and ``u``.
+    order : int, optional
+        Order n of the chain ``e^(n) = beta u + xi`` the controller assumes (taken from
+        ``controller`` when one is given).
+    controller : design object, optional
+        Any dobadrc controller (e.g. ``DOBADRC(4, beta, t, inner_observer_input="u")``),
+        simulated as built (``beta_scale`` rebuilds it with ``with_beta``).
+    scheme, beta, tuning, eps_on
+        Instead of ``controller``: a scheme name (``"roeso_adrc"``, ``"dob_adrc"``), the
+        input gain ``beta`` (output units / input unit / s^n), and a
+        :class:`~dobadrc.design.Tuning` or ``(wn, zeta, eps)`` (eq 16-17).
+    reference : RestToRest, ConstantReference or FunctionReference
+        ``r(t)``; default ``ConstantReference(0)``.
+    feedforward : bool or float
+        ``True``: ``u_ff = r^(n) / (beta_scale * beta)``; ``False``: none; a number: that gain.
+    beta_scale : float
+        The controller (and feedforward) use ``beta_scale * beta`` (eq 35).
+    sample_time, discretization, limit, rate_limit, delay, observer_input
+        Sampled-data controller: sample time [s] (``None``: continuous), discretisation
+        (``zoh``, ``tustin``, ``euler``, ``direct``), magnitude limit ``(lo, hi)`` or a
+        number ``L`` for ``(-L, L)`` and slew-rate limit [units/s] on the total input, one
+        sample of computational delay, and what the observers read (``applied``/``command``).
+    name : str, optional
+        Label used in results and CSV columns (default: the plant output's name).
+    tracking_band : float, optional
+        The ``tracked`` verdict's band [output units]: the run tracks where ``|e| <=
+        tracking_band`` at every output sample of the last 10 % of the run
+        (:mod:`dobadrc.simulation._tracking`; default: 2 % of the distance between the
+        initial output and the final reference, or 0.02 where they coincide).
+    """
+
+    output: int = 0
+    input: int = 0
+    order: int | None = None
+    controller: object = field(default=None, compare=False)
+    scheme: str | None = None
+    beta: float | None = None
+    tuning: object = None
+    eps_on: str = "observer"
+    reference: object = field(default_factory=ConstantReference)
+    feedforward: object = True
+    beta_scale: float = 1.0
+    sample_time: float | None = None
+    discretization: str = DEFAULT_DISCRETIZATION
+    limit: object = None
+    rate_limit: float | None = None
+    delay: bool = False
+    observer_input: str = "applied"
+    name: str | None = None
+    tracking_band: float | None = None
+
+    def __post_init__(self):
+        for k in ("output", "input"):
+            v = getattr(self, k)
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 0:
+                raise ValueError(f"channel {k} must be an index >= 0 (got {v!r})")
+        if self.controller is not None:
+            c = self.controller
+            if not hasattr(c, "system") or not hasattr(c, "beta"):
+                raise ValueError("channel controller must be a dobadrc design object")
+            if self.order is not None and self.order != c.n:
+                raise ValueError(f"channel order {self.order} differs from controller's {c.n}")
+            object.__setattr__(self, "order", c.n)
+        else:
+            if self.scheme not in SCHEMES:
+                raise ValueError(
+                    f"channel scheme must be one of {', '.join(SCHEMES)} (got {self.scheme!r})"
+                )
+            if self.order is None:
+                raise ValueError("channel order must be an integer >= 1 (got None)")
+            object.__setattr__(self, "order", check_order(self.order, "channel order"))
+            if self.beta is None or not math.isfinite(self.beta) or self.beta == 0:
+                raise ValueError(f"channel beta must be a finite nonzero number ({self.beta!r})")
+            if self.tuning is None:
+                raise ValueError("channel tuning: give a Tuning, a LESOTuning or (wn, zeta, eps)")
+            if not isinstance(self.tuning, (Tuning, LESOTuning)):
+                try:
+                    key = tuple(float(v) for v in self.tuning)
+                except (TypeError, ValueError):
+                    raise ValueError(
+                        f"channel tuning must be a Tuning, a LESOTuning or (wn, zeta, eps) "
+                        f"(got {self.tuning!r})"
+                    ) from None
+                if len(key) != 3:
+                    raise ValueError(f"channel tuning (wn, zeta, eps) needs 3 numbers ({key!r})")
+                object.__setattr__(self, "tuning", key)
+            # validates the tuning against n and the scheme
+            _designed(self.scheme, int(self.order), float(self.beta), self.tuning, self.eps_on)
+        if not isinstance(self.reference, (RestToRest, ConstantReference, FunctionReference)):
+            raise ValueError(
+                "channel reference must be RestToRest, ConstantReference or FunctionReference"
+            )
+        if self.eps_on not in ("observer", "controller"):
+            raise ValueError(f"channel eps_on must be observer or controller ({self.eps_on!r})")
+        b = self.beta_scale
+        if isinstance(b, bool) or not isinstance(b, (int, float)) or not 0 < b < math.inf:
+            raise ValueError(f"channel beta_scale must be a finite number > 0 (got {b!r})")
+        beta = self.controller.beta if self.controller is not None else self.beta
+        if beta is not None and not math.isfinite(b * beta):
+            raise ValueError(f"channel beta_scale * beta overflows ({b!r} * {beta!r})")
+        ff = self.feedforward
+        if not isinstance(ff, bool) and not (isinstance(ff, (int, float)) and math.isfinite(ff)):
+            raise ValueError(f"channel feedforward must be true, false or a gain (got {ff!r})")
+        self._check_sampling()
+        tb = self.tracking_band
+        if tb is not None and (isinstance(tb, bool) or not isinstance(tb, (int, float))
+                               or not 0 < tb < math.inf):  # fmt: skip
+            raise ValueError(f"channel tracking_band must be a number > 0 (got {tb!r})")
+
+    def _check_sampling(self):
+        if self.sample_time is not None and not (
+            isinstance(self.sample_time, (int, float)) and self.sample_time > 0
+        ):
+            raise ValueError(f"channel sample_time must be > 0 (got {self.sample_time!r})")
+        if self.discretization not in DISCRETIZATIONS:
+            raise ValueError(
+                f"channel discretization must be one of {', '.join(DISCRETIZATIONS)} "
+                f"(got {self.discretization!r})"
+            )
+        if self.observer_input not in ("applied", "command"):
+            raise ValueError("channel observer_input must be applied or command")
+        if not isinstance(self.delay, bool):
+            raise ValueError("channel delay must be true or false")
+        lo, hi = self.limits
+        if not lo < hi:
+            raise ValueError(f"channel limit must satisfy lo < hi (got {self.limit!r})")
+        if self.rate_limit is not None and not self.rate_limit > 0:
+            raise ValueError(f"channel rate_limit must be > 0 (got {self.rate_limit!r})")
+        if self.sample_time is None and (self.limit is not None or self.rate_limit is not None):
+            raise ValueError("channel limit/rate_limit act on sampled-data controllers only")
+        if self.sample_time is None and self.delay:
+            raise ValueError("channel delay acts on sampled-data controllers only")
+
+    @property
+    def limits(self) -> tuple:
+        """``(lo, hi)`` on the total input (``-inf, inf`` without a limit)."""
+        lim = self.limit
+        if lim is None:
+            return -math.inf, math.inf
+        if isinstance(lim, (int, float)):
+            return -float(lim), float(lim)
+        if not hasattr(lim, "__len__") or len(lim) != 2:
+            raise ValueError(f"channel limit must be a number L or a pair (lo, hi) (got {lim!r})")
+        lo, hi = lim
+        return float(lo), float(hi)
+
+    @property
+    def effective_beta(self) -> float:
+        """``beta_scale * beta``: the input gain the controller is built for."""
+        beta = self.controller.beta if self.controller is not None else self.beta
+        return self.beta_scale * beta
+
+    def design(self):
+        """The controller object the loop runs (built for :attr:`effective_beta`)."""
+        b = self.effective_beta
+        if self.controller is not None:
+            return self.controller if self.beta_scale == 1.0 else self.controller.with_beta(b)
+        return _designed(self.scheme, int(self.order), b, self.tuning, self.eps_on)
+
+    def feedforward_gain(self) -> float:
+        """The gain of ``u_ff = gain * r^(n)``."""
+        if self.feedforward is True:
+            return 1.0 / self.effective_beta
+        if self.feedforward is False:
+            return 0.0
+        return float(self.feedforward)
+
+    def replace(self, **changes) -> Channel:
+        """A copy with some fields changed (validated again)."""
+        return replace(self, **changes)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A plant, its channels and disturbances over ``[0, t_final]``: one simulation.
+
+    ``params`` (a dict ``name -> value`` or a full array) overrides the plant's parameters
+    for the simulated plant; ``x0`` its initial state.  ``sample_time`` is shared by all
+    sampled channels.
+    """
+
+    plant: object
+    channels: tuple
+    disturbances: tuple = ()
+    t_final: float = 10.0
+    solver: SolverSettings = SolverSettings()
+    params: object = None
+    x0: object = None
+    name: str = ""
+
+    def __post_init__(self):
+        from ..plants import Plant
+
+        if not isinstance(self.plant, Plant):
+            raise ValueError("scenario plant must be a dobadrc.plants.Plant")
+        chans = tuple(self.channels)
+        if not chans:
+            raise ValueError("scenario needs at least one channel")
+        object.__setattr__(self, "channels", chans)
+        object.__setattr__(self, "disturbances", tuple(self.disturbances))
+        pl = self.plant
+        used = set()
+        for k, ch in enumerate(chans):
+            if not isinstance(ch, Channel):
+                raise ValueError(f"channel {k} must be a dobadrc Channel")
+            if ch.output >= pl.ny:
+                raise ValueError(
+                    f"channel {k} output {ch.output} out of range (plant has {pl.ny} outputs)"
+                )
+            if ch.input >= pl.nu:
+                raise ValueError(
+                    f"channel {k} input {ch.input} out of range (plant has {pl.nu} inputs)"
+                )
+            if ch.input in used:
+                raise ValueError(f"channel {k}: input {ch.input} is driven by two channels")
+            used.add(ch.input)
+        names = self.channel_names
+        if len(set(names)) != len(names):
+            raise ValueError(f"channel names must be unique (got {names})")
+        ts = {ch.sample_time for ch in chans}
+        if len(ts) > 1:
+            raise ValueError("all channels must share one sample_time (or all be continuous)")
+        for k, d in enumerate(self.disturbances):
+            if not hasattr(d, "rows"):
+                raise ValueError(f"disturbance {k} must be a dobadrc disturbance")
+            if d.input >= pl.nu:
+                raise ValueError(
+                    f"disturbance {k} input {d.input} out of range (plant has {pl.nu} inputs)"
+                )
+        t = self.t_final
+        if isinstance(t, bool) or not isinstance(t, (int, float)) or not t > 0:
+            raise ValueError(f"t_final must be a number > 0 (got {t!r})")
+        if self.sample_time is not None and self.sample_time > t:
+            raise ValueError("sample_time must not exceed t_final")
+        self.plant_params()  # validates names
+
+    @property
+    def channel_names(self) -> tuple:
+        """Channel labels (``name`` or the plant output's name)."""
+        return tuple(ch.name or self.plant.outputs[ch.output] for ch in self.channels)
+
+    @property
+    def sample_time(self):
+        """The sample time of the controllers (``None``: continuous)."""
+        return self.channels[0].sample_time
+
+    def plant_params(self) -> np.ndarray:
+        """The simulated plant's parameter array."""
+        p = self.params
+        if p is None:
+            return self.plant.params.copy()
+        if isinstance(p, dict):
+            return self.plant.with_params(**p)
+        p = np.asarray(p, dtype=float)
+        if p.shape != self.plant.params.shape:
+            raise ValueError(f"scenario params must have {self.plant.params.size} entries")
+        return p
+
+    def initial_state(self) -> np.ndarray:
+        """The plant's initial state."""
+        x0 = self.plant.x0 if self.x0 is None else np.asarray(self.x0, dtype=float)
+        if x0.shape != (self.plant.nx,):
+            raise ValueError(f"x0 must have {self.plant.nx} entries")
+        return x0
+
+    def replace(self, **changes) -> Scenario:
+        """A copy with some fields changed."""
+        return replace(self, **changes)
+
+    def with_channels(self, **changes) -> Scenario:
+        """A copy with the same change to every channel (e.g. ``beta_scale=0.8``)."""
+        return replace(self, channels=tuple(ch.replace(**changes) for ch in self.channels))
+
+    def with_scheme(self, scheme: str) -> Scenario:
+        """Every channel with scheme ``scheme`` (channels built from a scheme name only)."""
+        chans = []
+        for ch in self.channels:
+            if ch.controller is not None:
+                if getattr(ch.controller, "scheme", None) != scheme:
+                    raise ValueError("a channel with a user-built controller cannot change scheme")
+                chans.append(ch)
+            else:
+                chans.append(ch.replace(scheme=scheme))
+        return replace(self, channels=tuple(chans))

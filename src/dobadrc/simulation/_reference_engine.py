@@ -1,0 +1,189 @@
+"""The reference engine: scipy's DOP853 on the loop's right-hand side (the compiled one
+called through its entry point, or its Python source for a plant that does not compile),
+restarted at every break and evaluated at the left limit of a stretch's end; sampled loops
+step the public :class:`~dobadrc.design.DiscreteController` objects."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..loop._rhs import loop_rhs_arrays, loop_rhs_py, make_view_py, make_work, sc_reference
+from ..loop._scenario import check_tolerances
+from . import _integrator as I
+from ._finish import finish, n_samples, recorded_times
+
+__all__ = ["compiled_entry", "discrete_controllers", "left_limit", "run_reference"]
+
+
+def compiled_entry(dispatcher, *args):
+    """The compiled specialisation of the numba ``dispatcher`` for ``args``, called directly:
+    a call through the dispatcher from Python types every argument first (66 us per call of
+    the loop RHS, 43 us of it typing the plant's function pointers and the run's named
+    tuples); the entry point skips that and runs the same machine code."""
+    dispatcher(*args)  # compiled (or loaded from the cache) for these types
+    sig = tuple(dispatcher.typeof_pyval(a) for a in args)
+    return dispatcher.overloads[sig].entry_point
+
+
+def _rhs_callable(setup):
+    """``(rhs(t, s) -> ds, counter)`` for scipy: compiled loop RHS, or its Python source."""
+    sc = setup.scenario
+    ks = sc.plant.kernels()
+    w = make_work(setup.shared, setup.run.ns)
+    counter = [0]
+    if ks is not None:
+        f, h = ks
+        sh, run = setup.shared, setup.run
+        probe = (0.0, np.zeros(run.ns), np.empty(run.ns), f, h, sh, run, make_work(sh, run.ns))
+        call = compiled_entry(loop_rhs_arrays, *probe)  # the probe writes its own scratch
+
+        def rhs(t, s):
+            ds = np.empty(s.size)
+            call(float(t), np.ascontiguousarray(s, dtype=float), ds, f, h, sh, run, w)
+            counter[0] += 1
+            return ds
+
+    else:
+        pl = sc.plant
+        view = make_view_py(setup.shared, setup.run, w)
+
+        def rhs(t, s):
+            ds = np.empty(s.size)
+            loop_rhs_py(t, s, ds, pl.f_into, pl.h_into, view)
+            counter[0] += 1
+            return ds
+
+    return rhs, counter, w
+
+
+class _StepBudget(Exception):
+    """Raised inside the reference engine's RHS when ``max_steps`` is spent."""
+
+
+#: DOP853 evaluates the right-hand side 12 times per step: the reference engine's step count
+DOP853_STAGES = 12
+
+
+def _budgeted(rhs, counter, max_steps):
+    """``rhs`` that stops the reference engine after ``max_steps`` DOP853 steps (the solver
+    setting the fast engine honours); ``last[0]`` is the latest time evaluated."""
+    limit = DOP853_STAGES * max_steps
+    last = [0.0]
+
+    def f(t, s):
+        if counter[0] >= limit:
+            raise _StepBudget
+        last[0] = t
+        return rhs(t, s)
+
+    return f, last
+
+
+def left_limit(rhs, b: float):
+    """``rhs`` for a smooth stretch that ends at the break ``b``: at ``t >= b`` it is
+    evaluated one ulp before ``b``, so that the solver's stage at the stretch's end (DOP853's
+    last stage, RK45's FSAL evaluation) sees the left limit of a step that switches on at
+    ``b``, not the step itself."""
+    b_left = math.nextafter(b, -math.inf)
+
+    def f(t, s):
+        return rhs(t if t < b else b_left, s)
+
+    return f
+
+
+def _solve(rhs, a, b, s, rtol, atol, record, bounds):
+    from scipy.integrate import solve_ivp
+
+    rhs = left_limit(rhs, b)
+
+    nx = bounds.size
+
+    def bound(t, y):
+        return float(np.min(bounds - np.abs(y[:nx])))
+
+    bound.terminal = True
+    with np.errstate(all="ignore"):
+        return solve_ivp(
+            rhs, (a, b), s, method="DOP853", rtol=rtol, atol=atol, dense_output=record,
+            events=bound if np.any(np.isfinite(bounds)) else None,
+        )  # fmt: skip
+
+
+def discrete_controllers(setup) -> list:
+    """The per-channel :class:`~dobadrc.design.DiscreteController` a sampled run steps
+    (delay and observer input of the channel; its limits act on the total input, so the
+    engine passes them per sample)."""
+    from ..design.discrete._controller import DiscreteController
+
+    return [
+        DiscreteController(d, delay=ch.delay, observer_input=ch.observer_input)
+        for d, ch in zip(setup.discrete, setup.scenario.channels, strict=True)
+    ]
+
+
+def run_reference(setup, record, rtol, *, atol, controllers=None):
+    """One run of ``setup`` on scipy's DOP853 (the ``reference`` engine of
+    :func:`~dobadrc.simulation.simulate`): every sample ``record``ed or only the tail,
+    ``controllers`` (one per channel) in place of the sampled controllers."""
+    check_tolerances(rtol, atol)
+    sc = setup.scenario
+    rhs, counter, w = _rhs_callable(setup)
+    rhs, last_t = _budgeted(rhs, counter, sc.solver.max_steps)
+    s = setup.run.x0[: setup.run.ns].copy()
+    t_out = recorded_times(setup, record)
+    states = np.full((t_out.size, s.size), np.nan)
+    bounds = setup.shared.bounds
+    nk = n_samples(setup) if setup.sampled else 0
+    holds = np.zeros((nk, setup.nch, 2)) if setup.sampled else None
+    if setup.sampled:
+        from ..design.discrete._sample_step import sample_bounds
+
+        ctrl = discrete_controllers(setup) if controllers is None else list(controllers)
+        Ts = sc.sample_time
+        E_prev = np.zeros(setup.nch)
+        view = make_view_py(setup.shared, setup.run, make_work(setup.shared, setup.run.ns))
+        pieces = [(k * Ts, min((k + 1) * Ts, sc.t_final), k) for k in range(nk)]
+    else:
+        pieces = [(0.0, sc.t_final, -1)]
+    off = setup.run.off
+    for tk, t_next, k in pieces:
+        if k >= 0:  # one sample of every channel, through the public objects
+            s = s.copy()
+            for c, dc in enumerate(ctrl):
+                s[off[c] : off[c + 1]] = dc.x
+            w.u[:] = 0.0
+            y = sc.plant.h(tk, s, w.u, setup.run.p)
+            for c, (dc, ch) in enumerate(zip(ctrl, sc.channels, strict=True)):
+                r, rn = sc_reference(setup, tk, c, v=view)
+                ff = setup.run.ff[c] * rn
+                lo, hi = sample_bounds(*ch.limits, ch.rate_limit or math.inf, Ts, E_prev[c], ff)
+                cmd = dc.step(y[ch.output] - r, u_min=lo, u_max=hi)
+                w.held[c] = ff + dc.u_prev
+                E_prev[c] = w.held[c]
+                holds[k, c] = (w.held[c], cmd)
+        inner = [tk] + [b for b in setup.breaks if tk < b < t_next] + [t_next]
+        for a, b in zip(inner[:-1], inner[1:], strict=True):
+            try:
+                sol = _solve(rhs, a, b, s, rtol, atol, True, bounds)
+            except _StepBudget:
+                code = I.STATUS_MAXSTEPS
+                return finish(setup, "reference", code, last_t[0], s, t_out, states, counter[0],
+                               holds, record)  # fmt: skip
+            t_end = sol.t[-1]
+            m = (t_out >= a) & (t_out <= t_end) if a == 0.0 else (t_out > a) & (t_out <= t_end)
+            if np.any(m):
+                states[m] = sol.sol(t_out[m]).T
+            s = sol.y[:, -1]
+            code = I.diverged(s, bounds)
+            if sol.status == -1 and code == I.STATUS_OK:
+                code = I.STATUS_STEPSIZE
+            if sol.status == 1 and code == I.STATUS_OK:
+                code = I.STATUS_DIVERGED
+            if code != I.STATUS_OK:
+                return finish(setup, "reference", code, t_end, s, t_out, states, counter[0],
+                               holds, record)  # fmt: skip
+    return finish(setup, "reference", I.STATUS_OK, sc.t_final, s, t_out, states, counter[0],
+                   holds, record)  # fmt: skip
