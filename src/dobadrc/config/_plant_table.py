@@ -120,6 +120,8 @@ def plant_from_table(pl, base_dir, need_inputs=1) -> Plant:
             return Plant.from_lti(tuple(mats), x0=x0, name=pl.get("name", "lti"))
         except (ValueError, TypeError) as exc:
             raise field_error("plant", str(exc)) from None
+    if kind == "tf":
+        return _tf_plant(pl, x0)
     if kind in BUILTIN:
         check_unknown(pl, table("plant_builtin").names(), "plant")
         if kind == "crane":
@@ -144,7 +146,30 @@ def plant_from_table(pl, base_dir, need_inputs=1) -> Plant:
             raise field_error("plant.params", str(exc)) from None
         return plant
     known = ", ".join(BUILTIN)
-    raise field_error("plant.kind", f"must be python, lti or one of {known} (got {kind!r})")
+    raise field_error("plant.kind", f"must be python, lti, tf or one of {known} (got {kind!r})")
+
+
+def _tf_plant(pl, x0) -> Plant:
+    """A SISO transfer function ``num(s) / den(s)`` (coefficients, highest power first),
+    realised by python-control's ``tf2ss``; strictly proper (a feedthrough would close an
+    algebraic loop) and without delay (not supported yet)."""
+    import control
+
+    if "delay" in pl:
+        raise field_error("plant.delay", "a transfer function with a delay is not supported yet")
+    check_unknown(pl, table("plant_tf").names(), "plant")
+    num, den = (np.trim_zeros(as_vector(pl.get(k), f"plant.{k}"), "f") for k in ("num", "den"))
+    if den.size == 0:
+        raise field_error("plant.den", "must have a nonzero coefficient")
+    if num.size == 0:
+        raise field_error("plant.num", "must have a nonzero coefficient")
+    if num.size >= den.size:
+        raise field_error("plant.num", f"degree {num.size - 1} must be below den's "
+                          f"({den.size - 1}): a strictly proper plant")  # fmt: skip
+    try:
+        return Plant.from_lti(control.tf(num, den), x0=x0, name=pl.get("name", "tf"))
+    except (ValueError, TypeError) as exc:
+        raise field_error("plant", str(exc)) from None
 
 
 def _count_inputs(f, x0, p):

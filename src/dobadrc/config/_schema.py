@@ -179,6 +179,22 @@ def config_tables() -> tuple:
             ),
         ),
         ConfigTable(
+            "plant_tf",
+            '[plant] kind = "tf"',
+            "A single-input single-output transfer function num(s) / den(s), strictly "
+            "proper, realised as python-control's tf2ss does; its input is input 0, its "
+            "output output 0, and its state-space entries are the parameters A[i,j], ...",
+            (
+                ConfigKey("kind", "string", _KIND, REQUIRED),
+                ConfigKey("num", "list of numbers", "numerator, highest power first", REQUIRED),
+                ConfigKey(
+                    "den", "list of numbers", "denominator, highest power first", REQUIRED
+                ),  # fmt: skip
+                ConfigKey("x0", "list of numbers", "initial state", Note("zeros")),
+                _NAME,
+            ),
+        ),
+        ConfigTable(
             "plant_builtin",
             '[plant] kind = "pendulum" | "dc_motor" | "two_mass" | "chain" | "crane"',
             "A plant of the library (dobadrc.plants), its parameters overridden by name.",
