@@ -1,4 +1,5 @@
-"""``dobadrc compare``: every scheme on the crane and the built-in plants."""
+"""``dobadrc compare``: every scheme on the crane and the built-in plants, or on a config's
+loop."""
 
 from __future__ import annotations
 
@@ -23,8 +24,9 @@ def add_compare(sub):
     p.add_argument(
         "--config",
         metavar="FILE",
-        help="TOML file with a [compare] table: plants, schemes, sample_times, "
-        "discretization, limit_fraction, beta_scales, engine (all optional)",
+        help="TOML file: a loop as dobadrc run reads it (the study runs on your plant), "
+        "and/or a [compare] table: plants, schemes, sample_times, discretization, "
+        "limit_fraction, beta_scales, engine (all optional)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=_run_compare)

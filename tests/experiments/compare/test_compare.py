@@ -147,3 +147,56 @@ def test_bad_config_one_line_exit_2(tmp_path, capsys, text, msg):
 def test_settings_validation():
     with pytest.raises(ValueError, match="unknown plant"):
         CompareSettings(plants=("moon",))
+
+
+CHAIN2_TOML = """name = "loop"
+t_final = 8.0
+[plant]
+kind = "chain"
+order = 2
+[[channel]]
+output = 0
+input = 0
+order = 2
+beta = 1.0
+wn = 2.0
+zeta = 1.0
+eps = 0.2
+sample_time = 0.01
+limit = [-5.0, 5.0]
+reference = { kind = "bezier", initial = 0.0, final = 1.0, t0 = 0.5, tf = 3.7 }
+[[disturbance]]
+kind = "step"
+input = 1
+amplitude = 1.0
+time = 5.0
+[compare]
+schemes = ["dob_adrc", "pid"]
+sample_times = [0.005]
+beta_scales = [0.5, 1.0, 2.0]
+"""
+
+
+def test_compare_on_a_config_loop_is_the_built_in_case_it_describes(tmp_path, capsys):
+    # independent reference: the built-in chain2 case (cases.py's table), which this config
+    # writes out key by key; the config's own sampling and limit are dropped for the
+    # continuous variant and replaced by the study's, as for the built-in cases
+    from dobadrc.experiments.compare import compare, settings_from_config
+
+    path = tmp_path / "loop.toml"
+    path.write_text(CHAIN2_TOML)
+    s = settings_from_config(str(path))
+    assert s.plants == ("loop",) and s.schemes == ("dob_adrc", "pid")
+    settings = CompareSettings(**{**s.__dict__, "plants": ("loop", "chain2")})
+    both = compare(settings, log=lambda m: None)
+
+    def rows(plant):
+        return [{k: v for k, v in r.items() if k != "plant"} for r in both.rows
+                if r["plant"] == plant]  # fmt: skip
+
+    mine, ref = rows("loop"), rows("chain2")
+    assert len(mine) == 2 * 3 and mine == ref  # 2 schemes x (continuous, sampled, limited)
+    assert main(["compare", "--config", str(path), "--out", str(tmp_path / "out"),
+                 "--quiet"]) == 0  # fmt: skip
+    assert "loop" in (tmp_path / "out" / "report.md").read_text()
+    capsys.readouterr()

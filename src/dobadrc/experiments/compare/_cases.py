@@ -27,7 +27,7 @@ from ...loop import Channel, Scenario
 from ...plants import chain, dc_motor, pendulum, two_mass
 from ...references import RestToRest
 
-__all__ = ["CASES", "CompareCase", "case_by_name"]
+__all__ = ["CASES", "CompareCase", "case_by_name", "config_case"]
 
 
 @dataclass(frozen=True)
@@ -91,9 +91,36 @@ CASES = (
 )  # fmt: skip
 
 
-def case_by_name(name: str) -> CompareCase:
-    """The case called ``name`` (one-line error listing the known ones otherwise)."""
-    for c in CASES:
+def case_by_name(name: str, extra=()) -> CompareCase:
+    """The case called ``name`` among ``extra`` (a config's loop) and the built-in ones
+    (one-line error listing the known ones otherwise)."""
+    for c in (*extra, *CASES):
         if c.name == name:
             return c
-    raise ValueError(f"unknown plant {name!r} (known: {', '.join(c.name for c in CASES)})")
+    known = ", ".join(c.name for c in (*extra, *CASES))
+    raise ValueError(f"unknown plant {name!r} (known: {known})")
+
+
+def config_case(path: str) -> CompareCase:
+    """The loop of a ``dobadrc run`` config as a case: its plant, channels, references and
+    disturbances, run continuous and unlimited (the study adds the sampled and limited
+    variants itself).  Named after the config's ``name`` (or the file), prefixed
+    ``config_`` where that is a built-in case's name."""
+    import os
+
+    from ..._toml import read_toml
+    from ...config import scenario_from_config
+
+    data = {k: v for k, v in read_toml(path).items() if k != "compare"}  # the study's table
+    sc = scenario_from_config(data, os.path.dirname(os.path.abspath(path)))
+    name = sc.name or os.path.splitext(os.path.basename(path))[0]
+    if any(c.name == name for c in CASES):
+        name = f"config_{name}"
+
+    def build(scheme: str) -> Scenario:
+        base = sc.with_scheme(scheme)
+        chans = tuple(ch.replace(sample_time=None, limit=None, rate_limit=None, delay=False)
+                      for ch in base.channels)  # fmt: skip
+        return base.replace(channels=chans, name=f"{name}/{scheme}")
+
+    return CompareCase(name, build, f"the loop of {os.path.basename(path)}")

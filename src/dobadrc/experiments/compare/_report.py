@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 
 import numpy as np
 
@@ -178,6 +179,11 @@ def _ise_figure(result):
     return fig
 
 
+def _figure_name(plant: str) -> str:
+    """``tracking_<plant>.png``, the name made safe for a file (a config names its loop)."""
+    return "tracking_" + re.sub(r"[^A-Za-z0-9_.-]", "_", plant) + ".png"
+
+
 def run_compare(out_dir: str, settings: CompareSettings | None = None, log=print):
     """Run :func:`~dobadrc.experiments.compare.compare` and write its folder.
 
@@ -189,17 +195,21 @@ def run_compare(out_dir: str, settings: CompareSettings | None = None, log=print
 
     settings = settings or CompareSettings()
     names = ["compare.csv", "report.md", "summary.json", "ise_bars.png"]
-    names += [f"tracking_{p}.png" for p in settings.plants]
+    names += [_figure_name(p) for p in settings.plants]
     with output_folder(out_dir, names) as tmp:  # locked and its targets checked first
         result = compare(settings, log)
         with open(os.path.join(tmp, "compare.csv"), "w") as fh:
             fh.write(_csv(result.rows))
         with open(os.path.join(tmp, "report.md"), "w") as fh:
             fh.write(_report(result))
+        cases = {c.name: c.description for c in settings.cases}
         summary = {
             "settings": {
-                k: list(v) if isinstance(v, tuple) else v for k, v in settings.__dict__.items()
+                k: list(v) if isinstance(v, tuple) else v
+                for k, v in settings.__dict__.items()
+                if k != "cases"
             },  # fmt: skip
+            "config_cases": cases,
             "variants": [v.__dict__ for v in variants(settings)],
             "skipped": [{"plant": p, "scheme": s, "reason": w} for p, s, w in result.skipped],
             "rows": len(result.rows),
@@ -208,7 +218,7 @@ def run_compare(out_dir: str, settings: CompareSettings | None = None, log=print
             json.dump(json_safe(summary), fh, indent=2, allow_nan=False)
         for plant in settings.plants:
             fig = _tracking_figure(result, plant)
-            fig.savefig(os.path.join(tmp, f"tracking_{plant}.png"), dpi=100)
+            fig.savefig(os.path.join(tmp, _figure_name(plant)), dpi=100)
             plt.close(fig)
         fig = _ise_figure(result)
         fig.savefig(os.path.join(tmp, "ise_bars.png"), dpi=100)

@@ -28,7 +28,7 @@ import numpy as np
 from ..._vocabulary import SCHEMES as ALL_SCHEMES
 from ...simulation import simulate
 from ...studies import grid_points, run_sweep
-from ._cases import CASES, case_by_name
+from ._cases import CASES, CompareCase, case_by_name, config_case
 
 __all__ = ["CompareSettings", "Variant", "compare", "variants", "beta_interval"]
 
@@ -60,13 +60,19 @@ class CompareSettings:
     limit_fraction: float = 0.8
     beta_scales: tuple = field(default_factory=lambda: tuple(np.geomspace(0.1, 10.0, 41)))
     engine: str = "fast"
+    #: cases beside the built-in ones: the loop of a ``dobadrc run`` config (``config_case``)
+    cases: tuple = ()
+
+    def case(self, name: str) -> CompareCase:
+        """The case ``name``: one of :attr:`cases` or a built-in one."""
+        return case_by_name(name, self.cases)
 
     def __post_init__(self):
         from ...design import DISCRETIZATIONS
         from ...design import SCHEMES as KNOWN
 
         for p in self.plants:
-            case_by_name(p)
+            self.case(p)
         if not self.plants:
             raise ValueError("compare plants: give at least one")
         for s in self.schemes:
@@ -158,7 +164,7 @@ def compare(settings: CompareSettings | None = None, log=print) -> CompareResult
     rows, traces, skipped = [], {}, []
     var = variants(settings)
     for name in settings.plants:
-        case = case_by_name(name)
+        case = settings.case(name)
         orders = case.orders()
         limits = _limits(case, settings.limit_fraction)
         for scheme in settings.schemes:
@@ -211,16 +217,24 @@ _CONFIG_KEYS = {
 def settings_from_config(path: str) -> CompareSettings:
     """:class:`CompareSettings` from the ``[compare]`` table of a TOML file.
 
-    Keys (all optional): ``plants``, ``schemes``, ``sample_times`` [s], ``discretization``,
-    ``limit_fraction``, ``beta_scales``, ``engine``; each is checked with its name in the error.
+    A file that is also a loop (``[plant]`` and ``[[channel]]``, as ``dobadrc run`` reads
+    them) adds that loop as a case, and the study runs on it alone unless ``plants`` says
+    otherwise.  Keys (all optional): ``plants``, ``schemes``, ``sample_times`` [s],
+    ``discretization``, ``limit_fraction``, ``beta_scales``, ``engine``; each is checked with
+    its name in the error.
     """
     from ..._toml import read_toml
 
     doc = read_toml(path)
     table = doc.get("compare")
-    if not isinstance(table, dict):
-        raise ValueError(f"config file {path}: needs a [compare] table")
     changes = {}
+    if "plant" in doc or "channel" in doc:  # a loop: the study runs on it
+        user = config_case(path)
+        changes = {"cases": (user,), "plants": (user.name,)}
+        table = {} if table is None else table
+    if not isinstance(table, dict):
+        raise ValueError(f"config file {path}: needs a [compare] table, or a loop ([plant] "
+                         "and [[channel]] as dobadrc run reads them)")  # fmt: skip
     for key, value in table.items():
         if key not in _CONFIG_KEYS:
             raise ValueError(
