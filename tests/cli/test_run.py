@@ -177,3 +177,24 @@ def test_no_plot_imports_no_plotting_library_and_leaves_no_old_figure(tmp_path):
         assert r.returncode == 0, r.stderr
         assert r.stdout.strip().splitlines()[-1] == str(plots)
         assert (out / "run.png").exists() is plots
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["design", "--order", "2", "--wn", "1", "--zeta", "1", "--eps", "0.2", "--scheme",
+         "dob_adrc", "--beta", "2"],
+        ["sweep", "--scheme", "dob_adrc", "--beta-scales", "0.5:2:3", "--out", "{tmp}/s"],
+    ],
+)  # fmt: skip
+def test_commands_that_draw_nothing_import_no_plotting_library(tmp_path, argv):
+    import subprocess
+    import sys
+
+    probe = ("import sys\nfrom dobadrc.cli import main\nassert main(sys.argv[1:]) == 0\n"
+             "print(sorted(m for m in ('matplotlib', 'panel', 'bokeh')\n"
+             "             if m in sys.modules))\n")  # fmt: skip
+    argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
+    r = subprocess.run([sys.executable, "-c", probe, *argv], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip().splitlines()[-1] == "[]"
