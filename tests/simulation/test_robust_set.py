@@ -66,9 +66,15 @@ def test_linearised_verdicts_against_nonlinear_monte_carlo_on_the_crane():
 def test_robust_command_reports_the_set(tmp_path, capsys):
     argv = ["robust", "--crane", "--scheme", "dob_adrc", "--spread", "0.1", "--samples", "64",
             "--params", "L1,lc2,m2", "--region", "L1,lc2", "--png", str(tmp_path / "r.png"),
-            "--margins", "--json"]  # fmt: skip
+            "--json"]  # fmt: skip
     assert main(argv) == 0
     d = json.loads(capsys.readouterr().out)
+    # the loops, drawn: each title carries the numbers --json gives
+    argv = ["robust", "--crane", "--scheme", "dob_adrc", "--margins", "--png",
+            str(tmp_path / "loops.png"), "--json"]  # fmt: skip
+    assert main(argv) == 0
+    d.update(json.loads(capsys.readouterr().out))
+    assert (tmp_path / "loops.png").stat().st_size > 50_000
     r = robust_set(CraneScenario().to_scenario("dob_adrc"), 0.1, ["L1", "lc2", "m2"], samples=64)
     assert d["stable_fraction"] == r.stable_fraction and d["samples"] == 64
     assert d["worst"] == pytest.approx(r.worst())
@@ -80,3 +86,23 @@ def test_robust_command_reports_the_set(tmp_path, capsys):
     assert (tmp_path / "r.png").stat().st_size > 10_000
     assert main(["robust", "--crane", "--spread", "1.5"]) == 2
     assert "--spread must be in (0, 1)" in capsys.readouterr().err
+
+
+def test_the_loop_figure_marks_the_margins_it_states():
+    # independent: python-control's margin() on the same loop (the phase margin at the
+    # crossover of a loop with one crossover), read back from the figure's titles
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import control
+
+    from dobadrc.analysis import LoopGain, loop_margins
+    from dobadrc.analysis._loop_figure import loop_figure
+
+    L = LoopGain.from_control(control.tf([4.0], [1.0, 2.0, 0.0]))
+    fig = loop_figure({"y": (L, loop_margins(L))})
+    _, pm, _, wc = control.margin(control.tf([4.0], [1.0, 2.0, 0.0]))
+    titles = " ".join(ax.get_title() for ax in fig.axes)
+    assert f"phase margin {pm:.4g} deg at {wc:.4g} rad/s" in titles
+    marked = [ln.get_xdata()[0] for ln in fig.axes[0].lines[1:] if ln.get_linestyle() == "--"]
+    assert marked == [pytest.approx(wc, rel=1e-9)]  # the gain crossover, marked once

@@ -9,6 +9,7 @@ from ._frequency import (
     frequency_grid,
 )
 from ._intervals import beta_interval, gain_interval
+from ._loop_figure import loop_figure
 from ._loops import integrator_chain, nominal_loop
 from ._margins import LoopGain, LoopMargins, chain_and_controller, loop_gain, loop_margins
 from ._noise import NoiseTransfers, noise_figure, noise_transfers, rms_input
@@ -29,6 +30,7 @@ __all__ = [
     "FrequencyResponse",
     "gain_interval",
     "integrator_chain",
+    "loop_figure",
     "loop_gain",
     "loop_margins",
     "LoopGain",

@@ -47,8 +47,9 @@ def add_robust(sub):
         help="sensor noise standard deviation per sample [units of e] (needs --sample-time)",
     )
     p.add_argument("--png", metavar="F", help="the figure: with --noise, Bode magnitudes of "
-                   "C S and T for ROESO-ADRC and DOB+ADRC at this tuning; with --region, the "
-                   "robust set")  # fmt: skip
+                   "C S and T for ROESO-ADRC and DOB+ADRC at this tuning; with --config F / "
+                   "--crane and --margins, each channel's loop (Bode with the margins marked, "
+                   "Nyquist); with --region, the robust set")  # fmt: skip
     add_plant_flags(p)
     p.add_argument("--json", action="store_true", help="print a JSON object")
     p.set_defaults(func=_run_robust)

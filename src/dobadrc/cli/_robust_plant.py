@@ -70,6 +70,13 @@ def run_plant(args):
     if args.spread is None:
         refuse_given(args, ("samples", "seed", "params", "region"),
                      "on the robust set only: give --spread P")  # fmt: skip
+    if args.png and not (args.margins or args.region):
+        raise UsageError(
+            "--png F with --config F / --crane draws the loops (give --margins) "
+            "or the robust set's region (give --spread P --region X,Y)"
+        )
+    if args.png and args.margins and args.region:
+        raise UsageError("--png F holds one figure: give --margins or --region, not both")
     if args.config:
         sc, kind = scenario_from_file(args.config)
     else:
@@ -93,10 +100,19 @@ def run_plant(args):
         out["param_intervals"] = {n: param_scale_interval(sc, n) for n in args.param_interval}
         out["channel_intervals"] = {n: beta_scale_interval(sc, n) for n in sc.channel_names}
         if args.margins:
-            from ..analysis._plant_loops import plant_loop_margins
+            from ..analysis import loop_margins
+            from ..analysis._plant_loops import plant_loop_gain
 
-            out["channel_margins"] = {n: plant_loop_margins(sc, n).to_dict()
-                                      for n in sc.channel_names}  # fmt: skip
+            loops = {n: plant_loop_gain(sc, n) for n in sc.channel_names}
+            margins = {n: loop_margins(L) for n, L in loops.items()}
+            out["channel_margins"] = {n: m.to_dict() for n, m in margins.items()}
+            if args.png:
+                from ..analysis._loop_figure import loop_figure
+                from ._common import save_figure
+
+                pairs = {n: (loops[n], margins[n]) for n in loops}
+                title = f"{sc.plant.name}: each loop, the others closed"
+                save_figure(loop_figure(pairs, title=title), args.png)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     if args.json:
