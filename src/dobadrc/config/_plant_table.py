@@ -98,12 +98,15 @@ def plant_from_table(pl, base_dir, need_inputs=1) -> Plant:
             raise field_error("plant.output", f"failed at x0: {exc}") from None
         stem = os.path.splitext(os.path.basename(pl.get("file", pl.get("module", "plant"))))[0]
         try:
-            return Plant.from_functions(
+            plant = Plant.from_functions(
                 fns[0], fns[1], states=x0.size, inputs=max(nu, need_inputs),
                 outputs=max(y.size, 1), params=params, x0=x0, name=pl.get("name", stem),
             )  # fmt: skip
         except ValueError as exc:
             raise field_error("plant", str(exc)) from None
+        if "operating_point" in pl:
+            plant.equilibrium = _operating_point(pl["operating_point"], plant)
+        return plant
     if kind == "lti":
         check_unknown(pl, table("plant_lti").names(), "plant")
         mats = []
@@ -147,6 +150,31 @@ def plant_from_table(pl, base_dir, need_inputs=1) -> Plant:
         return plant
     known = ", ".join(BUILTIN)
     raise field_error("plant.kind", f"must be python, lti, tf or one of {known} (got {kind!r})")
+
+
+def _operating_point(table, plant):
+    """``[plant.operating_point]``: the rest state ``(x, u)`` the loop is linearised at (a
+    plant with gravity or a preload, whose holding input the file states), checked to be
+    one: ``|f(0, x, u)|`` below 1e-9 of the state's and input's scale."""
+    op = as_table(table, "plant.operating_point")
+    check_unknown(op, ("x", "u"), "plant.operating_point")
+    for key, n in (("x", plant.nx), ("u", plant.nu)):
+        if key not in op:
+            raise field_error(f"plant.operating_point.{key}", "missing")
+        v = as_vector(op[key], f"plant.operating_point.{key}")
+        if v.size != n:
+            raise field_error(f"plant.operating_point.{key}", f"needs {n} numbers (got {v.size})")
+    x, u = (as_vector(op[k], k) for k in ("x", "u"))
+    r = float(np.max(np.abs(plant.f(0.0, x, u, plant.params))))
+    scale = 1.0 + float(np.max(np.abs(x))) + float(np.max(np.abs(u)))
+    if not (r <= 1e-9 * scale):
+        raise field_error("plant.operating_point", f"is not a rest state: max |f(x, u)| = "
+                          f"{r:.3g} (the plant's f must vanish there)")  # fmt: skip
+
+    def equilibrium(y_target, p, driven=None):
+        return x.copy(), u.copy()
+
+    return equilibrium
 
 
 def _tf_plant(pl, x0) -> Plant:

@@ -160,6 +160,12 @@ def config_tables() -> tuple:
                     "x0", "list of numbers", "initial state (fixes the state count)", REQUIRED
                 ),
                 ConfigKey("params", "table of numbers", "the parameters p, in this order", None),
+                ConfigKey(
+                    "operating_point",
+                    "table: x, u",
+                    "the rest state (x, u) the loop is linearised at (f must vanish there)",
+                    Note("solved for: the holding inputs with the outputs at the references' ends"),
+                ),  # fmt: skip
                 _NAME,
             ),
         ),

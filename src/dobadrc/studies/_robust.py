@@ -61,8 +61,9 @@ def scale_interval(stable, lo=1e-3, hi=1e3, *, step=5e-3, rtol=1e-10) -> tuple:
 NO_OPERATING_POINT = (
     "the loop has no operating point to linearise at: no rest state of the plant holds its "
     "outputs at the references' final values (none found from x0 with the holding inputs "
-    "solved for); give the plant an equilibrium (Plant.from_functions(..., equilibrium=...)) "
-    "or references that end where the plant can rest"
+    "solved for); give it one ([plant.operating_point] x, u in a config; "
+    "Plant.from_functions(..., equilibrium=...) in Python) or references that end where the "
+    "plant can rest"
 )
 
 
