@@ -178,3 +178,17 @@ def test_batch_results_do_not_depend_on_batch_size_chunks_or_threads():
     ]
     alone = [x for p in pts for x in key(_fast_batch(base, [p], None, None))]
     assert len(whole) == 12 and whole == one_thread == chunks == alone
+
+
+def test_a_diverging_member_does_not_disturb_its_neighbours():
+    # one kernel call: stable, diverging (beta scale 0.1: DOB+ADRC's interval starts at
+    # 0.398, docs/guide/schemes.rst), stable; each member the same bits as the run alone
+    base = Scenario(T=6.0).to_scenario()
+    pts = [SweepPoint("dob_adrc", s) for s in (1.0, 0.1, 1.5)]
+    together = _fast_batch(base, pts, None, None)
+    assert [r.completed for r in together] == [True, False, True]
+    assert together[1].status != "completed"
+    for p, r in zip(pts, together, strict=True):
+        alone = _fast_batch(base, [p], None, None)[0]
+        assert (r.status, r.n_rhs, r.t_end) == (alone.status, alone.n_rhs, alone.t_end)
+        assert r.final_state.tobytes() == alone.final_state.tobytes()
