@@ -72,11 +72,11 @@ def in_browser(moves):
             page.wait_for_selector("#ise-y1", timeout=60_000)
             box = page.locator(".y1-wn input")
             for k in range(moves):
-                before = page.locator("#ise-y1").inner_text()
+                before = page.locator("#ise-y1").get_attribute("title")  # every digit
                 box.fill(f"{4.0 + 0.05 * (k + 1):.2f}")
                 t0 = time.perf_counter()
                 box.press("Enter")
-                while page.locator("#ise-y1").inner_text() == before:
+                while page.locator("#ise-y1").get_attribute("title") == before:
                     time.sleep(0.005)
                 times.append(time.perf_counter() - t0)
                 time.sleep(0.6)  # let the margins arrive before the next move

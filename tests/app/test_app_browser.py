@@ -120,7 +120,11 @@ def test_requests_for_another_host_are_refused_and_pages_carry_a_csp(app):
 
 
 def _ise(page, name):
-    return float(page.locator(f"#ise-{name}").inner_text())
+    """The ISE the page shows (4 significant digits), returned with every digit (its title)."""
+    cell = page.locator(f"#ise-{name}")
+    full = float(cell.get_attribute("title"))
+    assert cell.inner_text() == f"{full:.4g}"
+    return full
 
 
 def _wait(cond, timeout=60.0):

@@ -36,14 +36,16 @@ def numbers_html(ev, gen: int) -> str:
             dm = mm["delay_margin_s"]
             extra = (
                 f"<td>{_fmt(mm['gain_margin_lower'])} .. {_fmt(mm['gain_margin_upper'])}</td>"
-                f"<td>{_fmt(mm['phase_margin_deg'], ' deg', 3)}</td>"
-                f"<td>{_fmt(dm if dm is None else dm * 1e3, ' ms', 3)}</td>"
-                f"<td>{_fmt(mm['disk_margin'], '', 3)}</td>"
+                f"<td>{_fmt(mm['phase_margin_deg'], ' deg')}</td>"
+                f"<td>{_fmt(dm if dm is None else dm * 1e3, ' ms')}</td>"
+                f"<td>{_fmt(mm['disk_margin'])}</td>"
                 f"<td>({_fmt(mm['beta_scale_min'] or 0.0)}, {_fmt(mm['beta_scale_max'])})</td>"
             )  # fmt: skip
         tag = html.escape(name, quote=True)
-        rows.append(f'<tr><td>{tag}</td><td><span id="ise-{tag}">{ise:.10g}</span></td>{extra}'
-                    "</tr>")  # fmt: skip
+        # four significant digits shown; every digit in the title (hover), as run gives it
+        full = repr(float(ise))
+        rows.append(f'<tr><td>{tag}</td><td><span id="ise-{tag}" title="{full}">{ise:.4g}'
+                    f"</span></td>{extra}</tr>")  # fmt: skip
     return (
         f'<div><b id="verdict" style="color:{color}">{verdict}</b> ({ev.status}); run time '
         f'<span id="run-time">{ev.run_time_s * 1e3:.1f}</span> ms; update {gen}</div>'

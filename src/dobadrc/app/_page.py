@@ -322,30 +322,33 @@ class _Plots:
         x_range = None
         for name in self.names:
             bode = figure(title=f"{name}: sensitivities (nominal chain)", x_axis_type="log",
-                          height=210, width=360, x_axis_label="omega [rad/s]",
-                          y_axis_label="dB", name=f"bode-{name}")  # fmt: skip
+                          height=230, width=400, x_axis_label="omega [rad/s]",
+                          y_axis_label="magnitude [dB]", name=f"bode-{name}")  # fmt: skip
             src = ColumnDataSource({"w": OMEGA, "a": OMEGA * 0, "b": OMEGA * 0, "c": OMEGA * 0})
             for key, label, color in (("a", "e/xi", COLORS[0]), ("b", "z/xi", COLORS[1]),
                                       ("c", "residual", COLORS[2])):  # fmt: skip
                 bode.line("w", key, source=src, color=color, legend_label=label)
-            bode.legend.location = "bottom_left"
+            bode.add_layout(bode.legend[0], "right")  # beside the curves, not over them
             self.src[f"bode-{name}"] = src
             panels = [bode]
-            for key, ylabel, lines in (
-                ("y", "output", (("y", "y"), ("r", "reference"))),
-                ("e", "error e", (("e", "e"),)),
-                ("u", "input", (("command", "command"), ("input", "applied + disturbances"))),
-                ("z", "estimates", (("z1", "estimate 1"), ("z2", "estimate 2"))),
-            ):
-                f = figure(height=210, width=360, title=f"{name}: {ylabel}",
-                           x_axis_label="t [s]", name=f"{key}-{name}")  # fmt: skip
+            for key, ylabel, axis, lines in (
+                ("y", "output", "y, r [output units]", (("y", "y"), ("r", "reference"))),
+                ("e", "error e", "e = y - r [output units]", (("e", "e"),)),
+                ("u", "input", "u [input units]",
+                 (("command", "command"), ("input", "applied + disturbances"))),
+                ("z", "estimates", "estimate [its units]",
+                 (("z1", "estimate 1"), ("z2", "estimate 2"))),
+            ):  # fmt: skip
+                f = figure(height=230, width=400, title=f"{name}: {ylabel}",
+                           x_axis_label="t [s]", y_axis_label=axis,
+                           name=f"{key}-{name}")  # fmt: skip
                 if x_range is None:
                     x_range = f.x_range
                 f.x_range = x_range
                 src = ColumnDataSource({"t": [], **{c: [] for c, _ in lines}})
                 for (col, label), color in zip(lines, COLORS, strict=False):
                     f.line("t", col, source=src, color=color, legend_label=label)
-                f.legend.location = "top_left"
+                f.add_layout(f.legend[0], "right")
                 if key == "z":
                     self.legends[name] = f.legend[0]
                 self.src[f"{key}-{name}"] = src
