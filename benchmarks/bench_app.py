@@ -28,20 +28,27 @@ def in_process(moves):
 
     model = AppModel(crane_config())
     model.evaluate(model.config)
-    t_eval, t_marg = [], []
+    t_eval, t_plant, t_chain = [], [], []
     for k in range(moves):
         cfg = copy.deepcopy(model.config)
         cfg["channel"][0]["wn"] = 4.0 + 0.01 * (k + 1)
         t0 = time.perf_counter()
         ev = model.evaluate(cfg)
         t1 = time.perf_counter()
-        model.margins(ev)
+        model.margins(ev, "plant")  # both channels' loops on the plant (the page's default)
         t2 = time.perf_counter()
+        model.margins(ev, "nominal chain")  # the moved channel's nominal chain
+        t3 = time.perf_counter()
         t_eval.append(t1 - t0)
-        t_marg.append(t2 - t1)
-    print(f"in process, crane, {moves} moves of y1 wn: evaluation (run + signals + Bode) median "
-          f"{1e3 * statistics.median(t_eval):.0f} ms, max {1e3 * max(t_eval):.0f} ms; margins of "
-          f"the moved channel median {1e3 * statistics.median(t_marg):.0f} ms")  # fmt: skip
+        t_plant.append(t2 - t1)
+        t_chain.append(t3 - t2)
+
+    def ms(v):
+        return f"median {1e3 * statistics.median(v):.0f} ms, max {1e3 * max(v):.0f} ms"
+
+    print(f"in process, crane, {moves} moves of y1 wn: evaluation (run + signals + Bode) "
+          f"{ms(t_eval)}; margins of the plant's loops {ms(t_plant)} (their own thread on the "
+          f"page); of the moved channel's nominal chain {ms(t_chain)}")  # fmt: skip
 
 
 def in_browser(moves):

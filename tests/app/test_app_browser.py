@@ -251,7 +251,7 @@ def _serve(cfg):
     return proc, port, line
 
 
-def test_a_sampled_lti_config_shows_the_ise_run_gives(tmp_path):
+def test_a_sampled_lti_config_shows_the_ise_run_gives(tmp_path, capsys):
     # a two-channel LTI plant, both channels sampled (ZOH and Tustin): the page's ISEs are
     # those `dobadrc run` writes for the same file, and its margins are computed
     from dobadrc.cli import main
@@ -260,6 +260,9 @@ def test_a_sampled_lti_config_shows_the_ise_run_gives(tmp_path):
     cfg.write_text(LTI_TOML)
     assert main(["run", str(cfg), "--out", str(tmp_path / "run")]) == 0
     channels = json.loads((tmp_path / "run" / "summary.json").read_text())["channels"]
+    capsys.readouterr()
+    assert main(["robust", "--config", str(cfg), "--margins", "--json"]) == 0
+    robust = json.loads(capsys.readouterr().out)["channel_margins"]
     proc, port, line = _serve(cfg)
     try:
         assert "serving" in line, line
@@ -271,7 +274,13 @@ def test_a_sampled_lti_config_shows_the_ise_run_gives(tmp_path):
             for name in ("pos", "lag"):
                 assert _ise(page, name) == pytest.approx(channels[name]["ISE"], rel=1e-6)
             assert _wait(lambda: page.get_by_text("margins: computing").count() == 0)
-            assert page.get_by_text("deg").count() >= 2
+            # the margins shown are the plant loops' (robust --config --margins), not the
+            # nominal chains' ("lag" is 1.5 / (s + 0.5) on the plant, 1.5 / s nominally)
+            for name in ("pos", "lag"):
+                pm = robust[name]["phase_margin_deg"]
+                row = page.locator("tr", has=page.locator(f"#ise-{name}"))
+                assert f"{pm:.4g} deg" in row.inner_text(), (name, pm, row.inner_text())
+            assert "on the plant" in page.locator("#margins-on").inner_text()
             assert "Traceback" not in page.content()
             browser.close()
     finally:

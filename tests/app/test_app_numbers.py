@@ -4,7 +4,8 @@ The beta interval cell ``(min, max)``: independent reference, the closed loop of
 chain ``beta / s^n`` with the controller designed with ``scale * beta``, its poles from
 python-control: stable just inside each shown end, unstable just outside (4 significant
 digits shown, so "just" is 0.2 %).  An interval shown with its ends swapped, or one end
-taken from another channel, fails.
+taken from another channel, fails.  The plant here is two such chains side by side, so the
+plant's loops (the page's default) and the nominal chains are the same loops.
 """
 
 import re
@@ -45,12 +46,13 @@ def _config():
     return {"t_final": 2.0, "plant": plant, "channel": channels}
 
 
-def test_the_beta_interval_cells_are_the_loops_stability_ends():
+@pytest.mark.parametrize("on", ["plant", "nominal chain"])  # the same loops on this plant
+def test_the_beta_interval_cells_are_the_loops_stability_ends(on):
     cfg = _config()
     model = AppModel(cfg)
     ev = model.evaluate(cfg)
     assert ev.ok, ev.message
-    model.margins(ev)
+    model.margins(ev, on)
     page = numbers_html(ev, 1)
     for name, scheme, n in CHANNELS:
         row = re.search(rf'id="ise-{name}".*?</tr>', page).group(0)

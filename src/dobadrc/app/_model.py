@@ -27,7 +27,7 @@ from .._toml import dumps
 from ..config._parser import scenario_from_config
 from ..simulation import simulate
 
-__all__ = ["AppModel", "ChannelAnalysis", "Evaluation"]
+__all__ = ["MARGINS_ON", "AppModel", "ChannelAnalysis", "Evaluation"]
 
 #: Bode grid [rad/s]
 OMEGA = np.logspace(-2, 3, 300)
@@ -104,6 +104,31 @@ def _margins(channel, controller) -> dict:
     }
 
 
+def _plant_margins(scenario, name: str) -> dict:
+    """The margins of channel ``name``'s loop on the plant itself, the other loops closed,
+    linearised at the operating point (what ``dobadrc robust --config F --margins`` gives),
+    with the beta-scale interval they imply (``s`` in ``(1/gm_upper, 1/gm_lower)``: the
+    controller's gain goes as ``1/s``)."""
+    from ..analysis._plant_loops import plant_loop_margins
+
+    m = plant_loop_margins(scenario, name)
+    return {
+        "gain_margin_lower": m.gain_margin_lower,
+        "gain_margin_upper": m.gain_margin_upper,
+        "phase_margin_deg": m.phase_margin_deg,
+        "crossover_rad_s": m.crossover_rad_s,
+        "delay_margin_s": m.delay_margin_s,
+        "disk_margin": m.disk_margin,
+        "beta_scale_min": None if m.gain_margin_upper is None else 1.0 / m.gain_margin_upper,
+        "beta_scale_max": None if m.gain_margin_lower is None else 1.0 / m.gain_margin_lower,
+    }
+
+
+#: what the page's margins are of: the loop on the plant (the default), or on the nominal
+#: chain ``e^(n) = beta u + xi`` (the design's own loop)
+MARGINS_ON = ("plant", "nominal chain")
+
+
 class AppModel:
     """The page's computation for one plant.
 
@@ -150,15 +175,30 @@ class AppModel:
             ev.analysis[name] = ChannelAnalysis(_bode(ch.design()))
         return ev
 
-    def margins(self, ev: Evaluation) -> None:
-        """Fill in the margins and beta interval of every channel of ``ev`` (cached per
-        channel configuration: moving one channel's slider recomputes only that channel)."""
+    def margins(self, ev: Evaluation, on: str = "plant") -> None:
+        """Fill in the margins and beta interval of every channel of ``ev``: of its loop on
+        the plant, the others closed (``on = "plant"``; cached per configuration), or on its
+        nominal chain (``"nominal chain"``; cached per channel: moving one channel's slider
+        recomputes only that channel).  A plant loop that cannot be linearised (no operating
+        point) falls back to the nominal chain, and the entry says so (``"on"``)."""
+        if on not in MARGINS_ON:
+            raise ValueError(f"margins on: one of {', '.join(MARGINS_ON)} (got {on!r})")
         sc = ev.result.scenario
+        whole = json.dumps(ev.config["channel"], sort_keys=True, default=str)
         for k, (name, ch) in enumerate(zip(sc.channel_names, sc.channels, strict=True)):
             key = json.dumps(ev.config["channel"][k], sort_keys=True, default=str)
+            if on == "plant":
+                key = f"plant {name} {whole}"
             if key not in self._margins:
                 try:
-                    self._margins[key] = _margins(ch, ch.design())
+                    if on == "plant":
+                        try:
+                            self._margins[key] = {**_plant_margins(sc, name), "on": "plant"}
+                        except ValueError as exc:
+                            self._margins[key] = {**_margins(ch, ch.design()),
+                                                  "on": f"nominal chain ({exc})"}  # fmt: skip
+                    else:
+                        self._margins[key] = {**_margins(ch, ch.design()), "on": "nominal chain"}
                 except (ValueError, np.linalg.LinAlgError) as exc:
                     self._margins[key] = {"error": str(exc)}
                 if len(self._margins) > 512:

@@ -52,6 +52,19 @@ def numbers_html(ev, gen: int) -> str:
         '<table style="border-collapse:collapse" cellpadding=4><tr><th>channel</th><th>ISE</th>'
         "<th>gain margins</th><th>phase margin</th><th>delay margin</th><th>disk margin</th>"
         "<th>beta interval</th></tr>" + "".join(rows) + "</table>"
-        "<div style='font-size:80%'>margins and interval: the loop on the nominal chain "
-        "e^(n) = beta u + xi (sampled when the controllers are)</div>"
+        f"<div id='margins-on' style='font-size:80%'>margins and interval: {_on(ev)}</div>"
     )
+
+
+def _on(ev) -> str:
+    """What the margins are of, in words (every channel's, once)."""
+    said = []
+    for a in ev.analysis.values():
+        on = (a.margins or {}).get("on")
+        if on is not None and on not in said:
+            said.append(on)
+    words = {"plant": "each channel's loop on the plant, the other loops closed, linearised at "
+                      "the operating point (as dobadrc robust --config F --margins)",
+             "nominal chain": "the loop on the nominal chain e^(n) = beta u + xi"}  # fmt: skip
+    text = "; ".join(html.escape(words.get(o, o)) for o in said) or "computing ..."
+    return text + " (sampled when the controllers are)"

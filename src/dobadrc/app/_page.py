@@ -20,11 +20,10 @@ import os
 import threading
 import time
 
-import numpy as np
-
 from ..design import SCHEMES
-from ._model import OMEGA, AppModel, Evaluation
+from ._model import MARGINS_ON, AppModel, Evaluation
 from ._numbers import numbers_html
+from ._plots import Plots
 
 __all__ = ["DEBOUNCE_S", "SETTLE_S", "TuningPage"]
 
@@ -34,7 +33,6 @@ DEBOUNCE_S = 0.05
 SETTLE_S = 0.25
 #: print the server side of every update's latency (``DOBADRC_APP_TRACE=1``)
 TRACE = bool(os.environ.get("DOBADRC_APP_TRACE"))
-COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b")
 
 
 class TuningPage:
@@ -60,7 +58,11 @@ class TuningPage:
         self._watchers: list = []
         self._doc.on_session_destroyed(lambda _ctx: self.close())
         self._build()
+        self._margin_job = None  # the latest (evaluation, gen) whose margins are wanted
+        self._margin_wake = threading.Event()
         threading.Thread(target=self._worker, daemon=True, name="dobadrc-app").start()
+        threading.Thread(target=self._margin_worker, daemon=True,
+                         name="dobadrc-app-margins").start()  # fmt: skip
         self.request()
 
     # --- widgets -------------------------------------------------------------------------
@@ -158,6 +160,9 @@ class TuningPage:
         )
         for wdg in (self.sampled, self.method):
             self._watch(wdg, lambda e: self._set_for_all("sampling"))
+        self.margins_on = pn.widgets.Select(label="margins of", options=list(MARGINS_ON),
+                                            value=MARGINS_ON[0])  # fmt: skip
+        self._watch(self.margins_on, lambda e: self.request())
         self.numbers = pn.pane.HTML("computing ...", sizing_mode="stretch_width",
                                     css_classes=["numbers"])  # fmt: skip
         self.export_toml = pn.widgets.FileDownload(
@@ -170,9 +175,10 @@ class TuningPage:
             css_classes=["export-csv"])  # fmt: skip
         cards = [pn.Card(*w.values(), title=f"channel {html.escape(name)}",
                          sizing_mode="stretch_width") for name, w in self.channels]  # fmt: skip
-        loop = pn.Card(self.beta_scale, self.sampled, self.ts_ms, self.method, title="loop",
+        loop = pn.Card(self.beta_scale, self.sampled, self.ts_ms, self.method,
+                       self.margins_on, title="loop",
                        sizing_mode="stretch_width")  # fmt: skip
-        self.plots = _Plots(self.config["channel"])
+        self.plots = Plots(self.config["channel"])
         side = pn.Column(pn.pane.Markdown(
             f"### dobadrc: {html.escape(str(self.config.get('name', 'tuning')))}"),
                          *cards, loop, self.export_toml, self.export_csv, width=360)  # fmt: skip
@@ -233,6 +239,7 @@ class TuningPage:
 
         self._alive = False
         self._wake.set()
+        self._margin_wake.set()
         for widget, watcher in self._watchers:
             widget.param.unwatch(watcher)
         self._watchers.clear()
@@ -273,12 +280,32 @@ class TuningPage:
                 continue  # a newer change arrived: this result is not shown
             t_shown = time.perf_counter()
             self._schedule(functools.partial(self._show, ev, gen, t_shown, True))
+            if ev.ok:  # the margins in their own thread: the next change never waits for them
+                with self._lock:
+                    self._margin_job = (ev, gen)
+                self._margin_wake.set()
+
+    def _margin_worker(self):
+        """The margins of the latest shown evaluation (a plant loop's take seconds on the
+        crane), computed after the browser drew it and dropped when a newer change came."""
+        while self._alive:
+            self._margin_wake.wait()
+            with self._lock:
+                self._margin_wake.clear()
+                job, self._margin_job = self._margin_job, None
+            if job is None or not self._alive:
+                continue
+            ev, gen = job
             time.sleep(SETTLE_S)  # the browser draws first; a drag never waits for margins
-            if ev.ok and not self._stale(gen):
-                self.model.margins(ev)
-                if not self._stale(gen):
-                    show = functools.partial(self._show, ev, gen, None, False)
-                    self._schedule(show)  # the numbers only
+            if self._stale(gen):
+                continue
+            try:
+                self.model.margins(ev, self.margins_on.value)
+            except Exception as exc:  # noqa: BLE001 (shown on the page, never a dead worker)
+                for a in ev.analysis.values():
+                    a.margins = {"error": f"{type(exc).__name__}: {exc}"}
+            if not self._stale(gen):
+                self._schedule(functools.partial(self._show, ev, gen, None, False))
 
     def _show(self, ev: Evaluation, gen: int, t_done, plots: bool):
         if self._stale(gen) or not self._alive:
@@ -306,75 +333,3 @@ def _limits(ch) -> tuple:
         return None, None
     lo, hi = (-float(lim), float(lim)) if isinstance(lim, int | float) else map(float, lim)
     return (lo if math.isfinite(lo) else None), (hi if math.isfinite(hi) else None)
-
-
-class _Plots:
-    """The Bokeh figures (one Bode plot and four response panels per channel), updated in
-    place through their data sources."""
-
-    def __init__(self, channels):
-        from bokeh.layouts import gridplot
-        from bokeh.models import ColumnDataSource
-        from bokeh.plotting import figure
-
-        self.src, rows, self.legends = {}, [], {}
-        self.names = [ch.get("name", f"ch{k}") for k, ch in enumerate(channels)]
-        x_range = None
-        for name in self.names:
-            bode = figure(title=f"{name}: sensitivities (nominal chain)", x_axis_type="log",
-                          height=230, width=400, x_axis_label="omega [rad/s]",
-                          y_axis_label="magnitude [dB]", name=f"bode-{name}")  # fmt: skip
-            src = ColumnDataSource({"w": OMEGA, "a": OMEGA * 0, "b": OMEGA * 0, "c": OMEGA * 0})
-            for key, label, color in (("a", "e/xi", COLORS[0]), ("b", "z/xi", COLORS[1]),
-                                      ("c", "residual", COLORS[2])):  # fmt: skip
-                bode.line("w", key, source=src, color=color, legend_label=label)
-            bode.add_layout(bode.legend[0], "right")  # beside the curves, not over them
-            self.src[f"bode-{name}"] = src
-            panels = [bode]
-            for key, ylabel, axis, lines in (
-                ("y", "output", "y, r [output units]", (("y", "y"), ("r", "reference"))),
-                ("e", "error e", "e = y - r [output units]", (("e", "e"),)),
-                ("u", "input", "u [input units]",
-                 (("command", "command"), ("input", "applied + disturbances"))),
-                ("z", "estimates", "estimate [its units]",
-                 (("z1", "estimate 1"), ("z2", "estimate 2"))),
-            ):  # fmt: skip
-                f = figure(height=230, width=400, title=f"{name}: {ylabel}",
-                           x_axis_label="t [s]", y_axis_label=axis,
-                           name=f"{key}-{name}")  # fmt: skip
-                if x_range is None:
-                    x_range = f.x_range
-                f.x_range = x_range
-                src = ColumnDataSource({"t": [], **{c: [] for c, _ in lines}})
-                for (col, label), color in zip(lines, COLORS, strict=False):
-                    f.line("t", col, source=src, color=color, legend_label=label)
-                f.add_layout(f.legend[0], "right")
-                if key == "z":
-                    self.legends[name] = f.legend[0]
-                self.src[f"{key}-{name}"] = src
-                panels.append(f)
-            rows += [panels[:3], [*panels[3:], None]]
-        self.layout = gridplot(rows, toolbar_location="right")
-
-    def update(self, ev: Evaluation):
-        s = ev.signals
-        t = s["t"]
-        for name in self.names:
-            est = [k for k in s if k.startswith(f"{name}.") and k.split(".", 1)[1] not in
-                   ("y", "r", "e", "u", "ff", "command", "input")]  # fmt: skip
-            z1 = s[est[0]] if est else t * 0
-            z2 = s[est[1]] if len(est) > 1 else t * np.nan
-            for item, label in zip(self.legends[name].items, est, strict=False):
-                item.label = {"value": label.split(".", 1)[1]}
-            self.src[f"y-{name}"].data = {"t": t, "y": s[f"{name}.y"], "r": s[f"{name}.r"]}
-            self.src[f"e-{name}"].data = {"t": t, "e": s[f"{name}.e"]}
-            self.src[f"u-{name}"].data = {"t": t, "command": s[f"{name}.command"],
-                                          "input": s[f"{name}.input"]}  # fmt: skip
-            self.src[f"z-{name}"].data = {"t": t, "z1": z1, "z2": z2}
-            a = ev.analysis.get(name)
-            if a is not None:
-                b = a.bode
-                nan = OMEGA * np.nan
-                self.src[f"bode-{name}"].data = {
-                    "w": OMEGA, "a": b["e/xi"], "b": b.get("z/xi (estimate)", nan),
-                    "c": b.get("residual", nan)}  # fmt: skip
