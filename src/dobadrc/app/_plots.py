@@ -62,6 +62,7 @@ class Plots:
         self.layout = gridplot(rows, toolbar_location="right")
 
     def update(self, ev: Evaluation):
+        """Draw evaluation ``ev``: its signals in the response panels, its Bode data."""
         s = ev.signals
         t = s["t"]
         for name in self.names:
