@@ -83,6 +83,16 @@ def _bode(controller) -> dict:
     return out
 
 
+#: the numbers of :class:`~dobadrc.analysis.LoopMargins` the page shows
+SHOWN = ("gain_margin_lower", "gain_margin_upper", "phase_margin_deg", "crossover_rad_s",
+         "delay_margin_s", "disk_margin")  # fmt: skip
+
+
+def _shown(m, beta_min, beta_max) -> dict:
+    return {**{k: getattr(m, k) for k in SHOWN}, "beta_scale_min": beta_min,
+            "beta_scale_max": beta_max}  # fmt: skip
+
+
 def _margins(channel, controller) -> dict:
     from ..analysis import beta_interval, loop_gain, loop_margins
     from ..design import discretize_controller
@@ -92,16 +102,7 @@ def _margins(channel, controller) -> dict:
         dc = discretize_controller(controller, channel.sample_time, channel.discretization)
     m = loop_margins(loop_gain(controller, dc, channel.delay))
     iv = beta_interval(controller, dc, channel.delay)
-    return {
-        "gain_margin_lower": m.gain_margin_lower,
-        "gain_margin_upper": m.gain_margin_upper,
-        "phase_margin_deg": m.phase_margin_deg,
-        "crossover_rad_s": m.crossover_rad_s,
-        "delay_margin_s": m.delay_margin_s,
-        "disk_margin": m.disk_margin,
-        "beta_scale_min": iv["beta_scale_min"],
-        "beta_scale_max": iv["beta_scale_max"],
-    }
+    return _shown(m, iv["beta_scale_min"], iv["beta_scale_max"])
 
 
 def _plant_margins(scenario, name: str) -> dict:
@@ -112,16 +113,8 @@ def _plant_margins(scenario, name: str) -> dict:
     from ..analysis._plant_loops import plant_loop_margins
 
     m = plant_loop_margins(scenario, name)
-    return {
-        "gain_margin_lower": m.gain_margin_lower,
-        "gain_margin_upper": m.gain_margin_upper,
-        "phase_margin_deg": m.phase_margin_deg,
-        "crossover_rad_s": m.crossover_rad_s,
-        "delay_margin_s": m.delay_margin_s,
-        "disk_margin": m.disk_margin,
-        "beta_scale_min": None if m.gain_margin_upper is None else 1.0 / m.gain_margin_upper,
-        "beta_scale_max": None if m.gain_margin_lower is None else 1.0 / m.gain_margin_lower,
-    }
+    lo, hi = m.gain_margin_upper, m.gain_margin_lower
+    return _shown(m, None if lo is None else 1.0 / lo, None if hi is None else 1.0 / hi)
 
 
 #: what the page's margins are of: the loop on the plant (the default), or on the nominal
