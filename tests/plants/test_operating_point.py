@@ -57,3 +57,33 @@ def test_an_operating_point_that_is_not_one_is_refused(tmp_path, op, message):
     with pytest.raises(ValueError) as info:
         load_config(_config(tmp_path, f"operating_point = {op}\n"))
     assert message in str(info.value) and "\n" not in str(info.value)
+
+
+#: thrust k u^2 (a rotor speed input): the loop's input gain 2 k u / m depends on the hover
+ROTOR_PY = QUAD_PY.replace("u[0] / p[0] - p[1]", "p[2] * u[0] ** 2 / p[0] - p[1]")
+K = 0.5
+
+
+def test_at_other_parameters_the_rest_state_is_solved_for(tmp_path, capsys):
+    # a robust set over the mass: another mass needs another hover input, and with thrust
+    # k u^2 another input gain, so the given point (checked at the file's mass) must not be
+    # used there; independent reference: the same set without the key, where every sample's
+    # rest state is solved for (the control, the point used everywhere, differs)
+    (tmp_path / "quad.py").write_text(ROTOR_PY)
+    base = QUAD_TOML.replace("g = 9.81", f"g = 9.81\nk = {K}").replace("beta = 0.769", "beta = 3.9")
+    hover = (M * G / K) ** 0.5
+    op = f"operating_point = {{ x = [1.0, 0.0], u = [{hover!r}] }}\n"
+    argv = ["--spread", "0.2", "--samples", "16", "--params", "m", "--json"]
+    out = {}
+    for name, text in (
+        ("solved", base),
+        ("given", base.replace("[plant.params]", op + "[plant.params]")),
+    ):
+        (tmp_path / f"{name}.toml").write_text(text)
+        assert main(["robust", "--config", str(tmp_path / f"{name}.toml"), *argv]) == 0
+        out[name] = json.loads(capsys.readouterr().out)
+    assert out["given"]["operating_point"]["how"] == "the plant's equilibrium"
+    assert out["given"]["stable_fraction"] == out["solved"]["stable_fraction"]
+    assert out["given"]["worst"]["abscissa"] == pytest.approx(
+        out["solved"]["worst"]["abscissa"], rel=1e-9
+    )

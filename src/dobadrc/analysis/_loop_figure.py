@@ -18,6 +18,11 @@ import numpy as np
 __all__ = ["loop_figure"]
 
 
+def _num(v, unit=""):
+    """A margin for a title: 4 significant digits, ``none`` where it does not exist."""
+    return "none" if v is None else f"{v:.4g}{unit}"
+
+
 def _grid(loop, margins):
     marks = [w for w in (*margins.gain_crossovers_rad_s, *margins.phase_crossovers_rad_s) if w]
     lo = min([*marks, 1.0]) / 100.0
@@ -94,15 +99,12 @@ def loop_figure(loops: dict, *, title: str = ""):
         ax_n.set_ylabel("Im L")
         ax_n.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8)
 
-        def f(v, unit=""):
-            return "none" if v is None else f"{v:.4g}{unit}"
-
-        ax_m.set_title(f"{name}: gain margins {f(m.gain_margin_lower)} .. "
-                       f"{f(m.gain_margin_upper)}; disk margin {m.disk_margin:.4g}",
+        ax_m.set_title(f"{name}: gain margins {_num(m.gain_margin_lower)} .. "
+                       f"{_num(m.gain_margin_upper)}; disk margin {m.disk_margin:.4g}",
                        fontsize=9)  # fmt: skip
-        ax_p.set_title(f"phase margin {f(m.phase_margin_deg, ' deg')} at "
-                       f"{f(m.crossover_rad_s, ' rad/s')}; delay margin "
-                       f"{f(m.delay_margin_s, ' s')}", fontsize=9)  # fmt: skip
+        ax_p.set_title(f"phase margin {_num(m.phase_margin_deg, ' deg')} at "
+                       f"{_num(m.crossover_rad_s, ' rad/s')}; delay margin "
+                       f"{_num(m.delay_margin_s, ' s')}", fontsize=9)  # fmt: skip
         ax_n.set_title("Nyquist (zoom |L| <= 3)", fontsize=9)
     if title:
         fig.suptitle(title)

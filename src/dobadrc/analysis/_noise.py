@@ -25,7 +25,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import linalg
 
 from .._vocabulary import PAPER_SCHEMES
 from ._margins import LoopGain, chain_and_controller
@@ -56,6 +55,8 @@ class NoiseTransfers:
         if self.Ts is None:
             if G.D != 0.0:
                 return math.inf
+            from scipy import linalg  # here: importing dobadrc.analysis stays light
+
             P = linalg.solve_continuous_lyapunov(G.A, -np.outer(G.B, G.B))
             return float(math.sqrt(G.C @ P @ G.C))
         return float(math.sqrt(G.C @ _gramian(G.A, G.B) @ G.C + G.D * G.D))

@@ -35,12 +35,13 @@ OMEGA = np.logspace(-2, 3, 300)
 
 @dataclass
 class ChannelAnalysis:
-    """One channel's linear analysis on its nominal chain ``e^(n) = beta u + xi``.
+    """One channel's linear analysis.
 
-    ``bode``: label -> magnitude [dB] on :data:`OMEGA` (``e/xi``, the disturbance estimate
-    ``z/xi`` and its residual where the scheme has them); ``margins``: the numbers of
-    :class:`~dobadrc.analysis.LoopMargins` and the beta-scale interval (``None`` where a margin
-    does not exist; the analysis of the sampled loop when the channel is sampled).
+    ``bode``: label -> magnitude [dB] on :data:`OMEGA` of the nominal chain ``e^(n) = beta u
+    + xi`` (``e/xi``, the disturbance estimate ``z/xi`` and its residual where the scheme has
+    them); ``margins``: the numbers of :class:`~dobadrc.analysis.LoopMargins` and the
+    beta-scale interval, of the loop on the plant or on the nominal chain as ``"on"`` says
+    (``None`` where a margin does not exist; the sampled loop's when the channel is sampled).
     """
 
     bode: dict

@@ -10,12 +10,12 @@ import numpy as np
 __all__ = ["numbers_html"]
 
 
-def _fmt(v, unit="", digits=4):
+def _fmt(v, unit=""):
     if v is None:
         return "none"
     if isinstance(v, float) and not np.isfinite(v):
         return str(v)
-    return f"{v:.{digits}g}{unit}"
+    return f"{v:.4g}{unit}"
 
 
 def numbers_html(ev, gen: int) -> str:

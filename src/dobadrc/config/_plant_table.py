@@ -155,24 +155,35 @@ def plant_from_table(pl, base_dir, need_inputs=1) -> Plant:
 def _operating_point(table, plant):
     """``[plant.operating_point]``: the rest state ``(x, u)`` the loop is linearised at (a
     plant with gravity or a preload, whose holding input the file states), checked to be
-    one: ``|f(0, x, u)|`` below 1e-9 of the state's and input's scale."""
+    one: ``|f(0, x, u)|`` below 1e-9 of the state's and input's scale.  At other parameter
+    values (a sweep, a robust set) the rest state is solved for, as without the key."""
     op = as_table(table, "plant.operating_point")
     check_unknown(op, ("x", "u"), "plant.operating_point")
+    vectors = []
     for key, n in (("x", plant.nx), ("u", plant.nu)):
         if key not in op:
             raise field_error(f"plant.operating_point.{key}", "missing")
         v = as_vector(op[key], f"plant.operating_point.{key}")
         if v.size != n:
             raise field_error(f"plant.operating_point.{key}", f"needs {n} numbers (got {v.size})")
-    x, u = (as_vector(op[k], k) for k in ("x", "u"))
+        vectors.append(v)
+    x, u = vectors
     r = float(np.max(np.abs(plant.f(0.0, x, u, plant.params))))
     scale = 1.0 + float(np.max(np.abs(x))) + float(np.max(np.abs(u)))
     if not (r <= 1e-9 * scale):
         raise field_error("plant.operating_point", f"is not a rest state: max |f(x, u)| = "
                           f"{r:.3g} (the plant's f must vanish there)")  # fmt: skip
 
-    def equilibrium(y_target, p, driven=None):
-        return x.copy(), u.copy()
+    nominal = np.asarray(plant.params, dtype=float).copy()
+
+    def equilibrium(y_target, p, driven=()):
+        # the point holds at the parameters it was checked at; a sweep or robust set that
+        # changes them (another mass: another hover thrust) gets the rest state solved for
+        if np.array_equal(np.asarray(p, dtype=float), nominal):
+            return x.copy(), u.copy()
+        from ..loop._stability import holding_rest
+
+        return holding_rest(plant, y_target, p, driven=driven)
 
     return equilibrium
 

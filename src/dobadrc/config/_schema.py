@@ -163,7 +163,8 @@ def config_tables() -> tuple:
                 ConfigKey(
                     "operating_point",
                     "table: x, u",
-                    "the rest state (x, u) the loop is linearised at (f must vanish there)",
+                    "the rest state (x, u) the loop is linearised at, at these parameters (f "
+                    "must vanish there; a sweep that changes them solves for it)",
                     Note("solved for: the holding inputs with the outputs at the references' ends"),
                 ),  # fmt: skip
                 _NAME,

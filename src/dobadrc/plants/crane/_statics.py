@@ -4,7 +4,6 @@ rest poses and holding inputs (SPEC section 2)."""
 from __future__ import annotations
 
 import math
-from fractions import Fraction
 
 import numpy as np
 
@@ -93,29 +92,9 @@ def flat_output_rows(params: CraneParams):
     return M0[0].copy(), M0[2].copy()
 
 
-def input_gains(params: CraneParams) -> dict:
-    """Gains of eq 25 and 28: ``beta22``, ``beta11_star``, ``beta22_star``.
-
-    ``y1'' = F`` and ``y2'''' = beta22 tau + ...`` on the linear model (eq 25); with the motors
-    ``y1'' = beta11* E2 + xi1``, ``y2'''' = beta22* E1 + xi2`` (eq 28), where
-    ``beta11* = k_m2 / (R_m2 r_t)`` and ``beta22* = beta22 k_m1 / R_m1``.
-
-    ``beta22 = -K[2] M0^-1 e_tau``: from ``M0 q'' + K q = B u``, ``y2'' = -K[2] q`` (row 3 of
-    ``B`` is zero) and so ``y2'''' = -K[2] q''``.
-    """
-    p = params.to_array()
-    M0 = _mass_matrix_full(p, (0.0, 0.0, 0.0))
-    K = potential_hessian(p)
-    beta22 = float(-sum(k * x for k, x in zip(_exact(K[2]), _solve3_exact(M0, 1), strict=True)))
-    return {
-        "beta22": beta22,
-        "beta11_star": float((p[P_KM2] / p[P_RM2]) / p[P_RT]),
-        "beta22_star": float(beta22 * (p[P_KM1] / p[P_RM1])),
-    }
-
-
-# ------------------------------------------------------------------ rest poses
 def _exact(values) -> list:
+    from fractions import Fraction  # here: the crane's import stays light
+
     return [Fraction(float(v)) for v in values]
 
 
@@ -142,6 +121,28 @@ def _solve3_exact(M, j: int) -> list:
     return [det(a) / d for a in cols]
 
 
+def input_gains(params: CraneParams) -> dict:
+    """Gains of eq 25 and 28: ``beta22``, ``beta11_star``, ``beta22_star``.
+
+    ``y1'' = F`` and ``y2'''' = beta22 tau + ...`` on the linear model (eq 25); with the motors
+    ``y1'' = beta11* E2 + xi1``, ``y2'''' = beta22* E1 + xi2`` (eq 28), where
+    ``beta11* = k_m2 / (R_m2 r_t)`` and ``beta22* = beta22 k_m1 / R_m1``.
+
+    ``beta22 = -K[2] M0^-1 e_tau``: from ``M0 q'' + K q = B u``, ``y2'' = -K[2] q`` (row 3 of
+    ``B`` is zero) and so ``y2'''' = -K[2] q''``.
+    """
+    p = params.to_array()
+    M0 = _mass_matrix_full(p, (0.0, 0.0, 0.0))
+    K = potential_hessian(p)
+    beta22 = float(-sum(k * x for k, x in zip(_exact(K[2]), _solve3_exact(M0, 1), strict=True)))
+    return {
+        "beta22": beta22,
+        "beta11_star": float((p[P_KM2] / p[P_RM2]) / p[P_RT]),
+        "beta22_star": float(beta22 * (p[P_KM1] / p[P_RM1])),
+    }
+
+
+# ------------------------------------------------------------------ rest poses
 def rest_pose(params: CraneParams, X: float, Y: float, *, x_ref: float = 0.0) -> np.ndarray:
     """The rest pose ``(x, th1, th2)`` with end effector at ``(X, Y)``.
 
