@@ -121,9 +121,11 @@ def test_requests_for_another_host_are_refused_and_pages_carry_a_csp(app):
 
 def _ise(page, name):
     """The ISE the page shows (4 significant digits), returned with every digit (its title)."""
-    cell = page.locator(f"#ise-{name}")
-    full = float(cell.get_attribute("title"))
-    assert cell.inner_text() == f"{full:.4g}"
+    # both read in one evaluation: the page replaces the whole table on an update, so two
+    # separate reads can see the old cell's title and the new cell's text
+    title, text = page.locator(f"#ise-{name}").evaluate("c => [c.title, c.innerText]")
+    full = float(title)
+    assert text == f"{full:.4g}"
     return full
 
 
