@@ -16,7 +16,13 @@ import hashlib
 
 import numpy as np
 
-__all__ = ["dependency_digest", "stable_njit", "stable_uuid", "tolerate_stale_cache"]
+__all__ = [
+    "dependency_digest",
+    "stable_njit",
+    "stable_uuid",
+    "stamp_with_dependencies",
+    "tolerate_stale_cache",
+]
 
 
 def _digest(value) -> str:
@@ -35,14 +41,14 @@ def _digest(value) -> str:
     return type(value).__qualname__
 
 
-def _source(fn) -> str:
-    import inspect
-
-    try:
-        return inspect.getsource(fn)
-    except (OSError, TypeError):  # no source file (typed at a prompt): the bytecode and names
-        code = fn.__code__
-        return code.co_code.hex() + repr(code.co_names) + repr(code.co_consts)
+def _code_text(code) -> str:
+    """What a code object computes: its bytecode, the names and constants it reads, its
+    nested code objects (comprehensions, inner functions) likewise; no line numbers, so an
+    edited comment or docstring elsewhere in the file changes nothing."""
+    parts = [code.co_code.hex(), repr(code.co_names), repr(code.co_varnames)]
+    for c in code.co_consts:
+        parts.append(_code_text(c) if hasattr(c, "co_code") else repr(c))
+    return "|".join(parts)
 
 
 def _names_read(code) -> set:
@@ -54,10 +60,10 @@ def _names_read(code) -> set:
 
 
 def dependency_digest(fn) -> str:
-    """A hash of everything the compiled code of ``fn`` depends on: its source, the module
-    globals it reads (values of numbers, strings, arrays and tuples; the source of the
-    functions and numba dispatchers it calls, followed recursively; a module's name and
-    version), the contents of its closure, and the numba and dobadrc versions.
+    """A hash of everything the compiled code of ``fn`` depends on: its code (bytecode, names
+    and constants), the module globals it reads (values of numbers, strings, arrays and
+    tuples; the code of the functions and numba dispatchers it calls, followed recursively;
+    a module's name and version), the contents of its closure, and the numba and dobadrc versions.
 
     numba compiles a global's value into the code as a constant, so a plant whose cache key
     held the source of ``f`` alone kept returning the old result after ``GAIN = 1.0`` became
@@ -75,7 +81,7 @@ def dependency_digest(fn) -> str:
         if id(f) in seen or getattr(f, "__code__", None) is None:
             return
         seen.add(id(f))
-        parts.append(f"{getattr(f, '__module__', '')}.{f.__qualname__}:{_source(f)}")
+        parts.append(f"{getattr(f, '__module__', '')}.{f.__qualname__}:{_code_text(f.__code__)}")
         for c in f.__closure__ or ():
             try:
                 v = c.cell_contents
@@ -146,14 +152,48 @@ def tolerate_stale_cache(compiled):
     return compiled
 
 
+def stamp_with_dependencies(compiled, fn):
+    """Make the disk cache of ``compiled`` (a numba dispatcher with ``cache=True``) stale
+    when anything ``fn`` depends on changes (returned).
+
+    numba's cache index is stamped with the modification time and size of the file that
+    defines the function, and of no other: an engine kernel whose callee in another module
+    was edited (a changed stepper, right-hand side or tableau) kept loading the old machine
+    code, seen when a new integrator's step was changed and the runs did not move.  The
+    stamp is now that file stamp and :func:`dependency_digest` of ``fn`` (about 1 ms),
+    computed when the index is first read or written.
+    """
+    cache_file = getattr(getattr(compiled, "_cache", None), "_cache_file", None)
+    if cache_file is None or "_source_stamp" not in vars(cache_file):
+        return compiled
+    base = type(cache_file)
+
+    class Stamped(base):
+        @property
+        def _source_stamp(self):
+            d = vars(self)
+            if "_dobadrc_stamp" not in d:
+                d["_dobadrc_stamp"] = (d["_file_stamp"], dependency_digest(fn))
+            return d["_dobadrc_stamp"]
+
+    Stamped.__name__ = Stamped.__qualname__ = base.__name__
+    vars(cache_file)["_file_stamp"] = vars(cache_file).pop("_source_stamp")
+    cache_file.__class__ = Stamped
+    return compiled
+
+
 def stable_njit(extra: str = "", **options):
     """``numba.njit(**options)`` with the uuid of :func:`stable_uuid` (``extra``: more text
-    to tell apart functions whose code and closure alone do not, such as a source hash)."""
+    to tell apart functions whose code and closure alone do not, such as a source hash);
+    a disk cache (``cache=True``) is stamped with every dependency
+    (:func:`stamp_with_dependencies`)."""
     import numba
 
     def wrap(fn):
         disp = numba.njit(**options)(fn)
         disp._set_uuid(stable_uuid(fn, options, extra))
+        if options.get("cache"):
+            stamp_with_dependencies(disp, fn)
         return tolerate_stale_cache(disp)
 
     return wrap
