@@ -15,3 +15,5 @@ DISCRETIZATIONS = ("zoh", "tustin", "euler", "direct")
 EMULATIONS = ("zoh", "tustin", "euler")
 #: the default discretisation (closest to the continuous design on the crane)
 DEFAULT_DISCRETIZATION = "tustin"
+#: the compiled engine's integration methods: Dormand-Prince 5(4) and DOP853 (order 8)
+METHODS = ("dopri5", "dop853")

@@ -91,6 +91,7 @@ _SOLVER = (
         "integer >= 1",
         "the error norm averages over this many states (the crane experiment's: 22)",
     ),
+    ("method", "string", "the fast engine's integrator: dopri5 (Dormand-Prince 5(4)) or dop853"),
 )
 
 
@@ -349,7 +350,7 @@ def config_tables() -> tuple:
         ConfigTable(
             "solver",
             "[solver]",
-            "The integrator (Dormand-Prince 5(4)).",
+            "The integrator (Dormand-Prince 5(4), or DOP853 with ``method``).",
             tuple(
                 ConfigKey(name, kind, doc, _field(SolverSettings, name))
                 for name, kind, doc in _SOLVER

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .._validation import check_order
-from .._vocabulary import DEFAULT_DISCRETIZATION
+from .._vocabulary import DEFAULT_DISCRETIZATION, METHODS
 from ..design import (
     DISCRETIZATIONS,
     SCHEMES,
@@ -61,6 +61,8 @@ class SolverSettings:
     max_steps: int = 2_000_000
     #: the error RMS divides by this many states (None: the run's state count)
     norm_size: int | None = None
+    #: the fast engine's method: ``"dopri5"`` (Dormand-Prince 5(4)) or ``"dop853"``
+    method: str = "dopri5"
 
     def __post_init__(self):
         check_tolerances(self.rtol, self.atol)
@@ -70,6 +72,10 @@ class SolverSettings:
                 raise ValueError(f"solver {name} must be a finite number > 0 (got {v!r})")
         if not isinstance(self.max_steps, int) or self.max_steps < 1:
             raise ValueError(f"solver max_steps must be an integer >= 1 (got {self.max_steps!r})")
+        if self.method not in METHODS:
+            raise ValueError(
+                f"solver method must be one of {', '.join(METHODS)} (got {self.method!r})"
+            )
         if self.norm_size is not None and (
             not isinstance(self.norm_size, int) or self.norm_size < 1
         ):

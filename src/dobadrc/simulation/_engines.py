@@ -81,7 +81,8 @@ def run_batch(setups, record=False, rtol=None, *, atol=None):
     OUT = np.zeros((nb, t_rec.size, ns))
     nk = n_samples(ref) if ref.sampled else 0
     HOLDS = np.zeros((nb, nk, ref.nch, 2))
-    tol = (float(rtol), float(atol), float(sc.solver.norm_size or 0))
+    method = I.METHOD_DOP853 if sc.solver.method == "dop853" else I.METHOD_DOPRI5
+    tol = (float(rtol), float(atol), float(sc.solver.norm_size or 0), method)
     I.integrate_batch(
         f, h, ref.shared, B, (ref.breaks, t_rec), tol, sc.solver.max_steps, OUT, HOLDS,
         counts, t_reached, S_final,
@@ -116,9 +117,10 @@ def simulate(
     scenario : Scenario
         Plant, channels, disturbances, horizon.
     engine : {"fast", "reference"}
-        Compiled Dormand-Prince 5(4) (default) or scipy's DOP853 on the same right-hand
-        side.  A plant that does not compile runs on the reference engine (a warning says
-        so; ``result.engine`` tells which ran).
+        The compiled integrator (``scenario.solver.method``: Dormand-Prince 5(4), the
+        default, or DOP853) or scipy's DOP853 on the same right-hand side.  A plant that
+        does not compile runs on the reference engine (a warning says so; ``result.engine``
+        tells which ran).
     record : bool
         Keep the sampled time series (``scenario.solver.output_dt``).
     rtol, atol : float, optional

@@ -1,4 +1,5 @@
-"""Adaptive Dormand-Prince 5(4) with Shampine's dense output, over the generic closed loop.
+"""Adaptive Dormand-Prince 5(4) with Shampine's dense output, over the generic closed loop
+(``SolverSettings.method = "dopri5"``; ``"dop853"`` steps with :mod:`._dop853` instead).
 
 :func:`integrate` runs one continuous or sampled-data loop (controllers stepped at
 ``t_k = k Ts`` by :func:`~dobadrc.design.discrete.sample_step`, inputs held, plant and
@@ -26,11 +27,23 @@ from ..design.discrete._sample_step import sample_bounds, sample_step
 from ..loop._arrays import Run
 from ..loop._rhs import loop_rhs, make_view, make_work, reference_at
 from ..plants._base import as_pointer
+from ._dop853 import K_ROWS, advance_dop853, initial_step_dop853
+from ._status import (
+    STATUS_DIVERGED,
+    STATUS_MAXSTEPS,
+    STATUS_NONFINITE,
+    STATUS_OK,
+    STATUS_STEPSIZE,
+    diverged,
+    diverged_at,
+)
 
 __all__ = [
     "STATUS_DIVERGED",
     "STATUS_MAXSTEPS",
     "STATUS_NONFINITE",
+    "METHOD_DOP853",
+    "METHOD_DOPRI5",
     "STATUS_OK",
     "STATUS_STEPSIZE",
     "diverged",
@@ -40,6 +53,9 @@ __all__ = [
 ]
 
 _jit = stable_njit(cache=True, error_model="numpy")
+
+#: the integration methods, as ``tol[3]`` passes them to the kernels
+METHOD_DOPRI5, METHOD_DOP853 = 0.0, 1.0
 _step = stable_njit(cache=True, error_model="numpy", inline="always")(sample_step)
 _bounds = stable_njit(cache=True, error_model="numpy", inline="always")(sample_bounds)
 
@@ -68,29 +84,6 @@ _P = np.array(
     ]
 )
 
-STATUS_OK, STATUS_NONFINITE, STATUS_DIVERGED, STATUS_STEPSIZE, STATUS_MAXSTEPS = 0, 1, 2, 3, 4
-
-
-def _diverged(s, ns, bounds, nx):
-    for i in range(ns):
-        if not math.isfinite(s[i]):
-            return STATUS_NONFINITE
-    for i in range(nx):
-        if abs(s[i]) > bounds[i]:
-            return STATUS_DIVERGED
-    return STATUS_OK
-
-
-_diverged_jit = stable_njit(cache=True, error_model="numpy", inline="always")(_diverged)
-
-
-@_jit
-def diverged(s, bounds):
-    """``STATUS_NONFINITE`` if any state is NaN/inf, ``STATUS_DIVERGED`` if a plant state is
-    past its bound, else ``STATUS_OK``: the one divergence test of every engine (the
-    integrator's steps use the same function on the pointer view)."""
-    return _diverged_jit(s, s.size, bounds, bounds.size)
-
 
 @_jit
 def _initial_step(s, f0, rtol, atol, span, nrm):
@@ -115,10 +108,10 @@ def advance(t, t_end, h, s, K, tmp, snew, t_out, out, k_out, f, hf, v, tol, step
     ulp before it (the left limit at a break).
 
     ``s`` is advanced in place; dense-output samples ``t_out[k_out:] <= t_end`` go to
-    ``out``; ``tol = (rtol, atol, norm_size)``.  Returns ``(status, t, h_next, k_out, n_rhs,
+    ``out``; ``tol = (rtol, atol, norm_size, method)``.  Returns ``(status, t, h_next, k_out, n_rhs,
     n_steps)``.
     """
-    rtol, atol, nrm = tol
+    rtol, atol, nrm = tol[0], tol[1], tol[2]
     ns = s.size
     if nrm <= 0.0:
         nrm = float(ns)
@@ -182,7 +175,7 @@ def advance(t, t_end, h, s, K, tmp, snew, t_out, out, k_out, f, hf, v, tol, step
                 s[i] = snew[i]
                 K[0, i] = K[6, i]
             n_steps += 1
-            status = _diverged_jit(s, ns, v.bounds, v.nx)
+            status = diverged_at(s, ns, v.bounds, v.nx)
             if status != STATUS_OK:
                 return status, t, h, k_out, n_rhs, n_steps
             fac = 5.0 if err == 0.0 else min(5.0, max(0.2, 0.9 * err ** (-0.2)))
@@ -198,14 +191,28 @@ def segment(t, t_end, h, s, K, tmp, snew, t_out, out, k_out, f, hf, v, tol, step
     """Integrate a smooth stretch ``[t, t_end]``: fresh RHS at ``t``, then :func:`advance`.
 
     ``h <= 0`` asks for a new initial step; otherwise the proposal ``h`` is carried on.
+    ``tol = (rtol, atol, norm_size, method)``: ``method`` is :data:`METHOD_DOPRI5` or
+    :data:`METHOD_DOP853` (:func:`~dobadrc.simulation._dop853.advance_dop853`).
     """
     loop_rhs(t, s, K[0], f, hf, v)
+    n0 = 1
+    dop853 = tol[3] == METHOD_DOP853
     if h <= 0.0:
-        h = _initial_step(s, K[0], tol[0], tol[1], t_end - t, tol[2] if tol[2] > 0 else s.size)
-    status, t, h, k_out, nr, nst = advance(
-        t, t_end, h, s, K, tmp, snew, t_out, out, k_out, f, hf, v, tol, steps_left
-    )
-    return status, t, h, k_out, nr + 1, nst
+        if dop853:
+            h, n1 = initial_step_dop853(t, t_end, s, K, tmp, f, hf, v, tol)
+            n0 += n1
+        else:
+            nrm = tol[2] if tol[2] > 0 else s.size
+            h = _initial_step(s, K[0], tol[0], tol[1], t_end - t, nrm)
+    if dop853:
+        status, t, h, k_out, nr, nst = advance_dop853(
+            t, t_end, h, s, K, tmp, snew, t_out, out, k_out, f, hf, v, tol, steps_left
+        )
+    else:
+        status, t, h, k_out, nr, nst = advance(
+            t, t_end, h, s, K, tmp, snew, t_out, out, k_out, f, hf, v, tol, steps_left
+        )
+    return status, t, h, k_out, nr + n0, nst
 
 
 @_jit
@@ -255,7 +262,7 @@ def integrate(f, hf, sh, run, t_breaks, t_out, tol, max_steps, out, holds):
     """
     ns = run.ns
     s = run.x0[:ns].copy()
-    K = np.empty((7, ns))
+    K = np.empty((K_ROWS, ns))  # DOP853's rows; Dormand-Prince 5(4) uses the first 7
     tmp = np.empty(ns)
     snew = np.empty(ns)
     w = make_work(sh, ns)

@@ -38,7 +38,7 @@ def crane_config(scenario: CraneScenario | None = None, scheme: str = "dob_adrc"
     plant = {"kind": "crane"} | ({"params": changed} if changed else {})
     s = gen.solver
     solver = {"rtol": s.rtol, "atol": s.atol, "output_dt": s.output_dt,
-              "max_steps": s.max_steps, "norm_size": s.norm_size}  # fmt: skip
+              "max_steps": s.max_steps, "norm_size": s.norm_size, "method": s.method}  # fmt: skip
     return {"name": gen.name, "t_final": gen.t_final, "plant": plant,
             "channel": [_channel(ch) for ch in gen.channels], "disturbance": dist,
             "solver": solver}  # fmt: skip
