@@ -9,11 +9,12 @@ the tolerances sweeps should use (issue 14: the sweep ratio of "must show" and i
    ``numpy_loop``: what a user writes by hand) at rtol = atol = 1e-8, on ``--scipy-points``
    runs of the same sweep (both schemes at both ends of the beta range, then inner points),
    side by side in this process: time per run, and its ISEs against the sweep's rows.
-3. ``--tolerances``: the largest relative ISE error over the beta sweep (202 runs) and a
-   60-run Monte Carlo (+-10 % on every crane parameter) at several tolerances, against
-   rtol = atol = 1e-11, and the time of each sweep (best of two).
+3. ``--tolerances``: per method (Dormand-Prince 5(4), DOP853) and tolerance, the largest
+   relative ISE error over the 402-run beta sweep and a 1,000-run Monte Carlo (+-10 % on
+   every crane parameter), against DOP853 at rtol = atol = 1e-12, and the time of each sweep
+   (best of two); ``--quick``: 102 and 200 runs.
 
-Run: ``python benchmarks/bench_sweep.py [--scipy-points K] [--tolerances]``.
+Run: ``python benchmarks/bench_sweep.py [--scipy-points K] [--tolerances [--quick]]``.
 """
 
 from __future__ import annotations
@@ -87,11 +88,24 @@ def sweep_ratio(k):
     print(f"  ISEs of scipy against the sweep's rows: largest relative difference {max(diffs):.1e}")
 
 
-def _with_tol(sc, rtol, atol):
-    return sc.replace(solver=replace(sc.solver, rtol=rtol, atol=atol))
+def _with_tol(sc, rtol, atol, method="dopri5"):
+    return sc.replace(solver=replace(sc.solver, rtol=rtol, atol=atol, method=method))
 
 
-def tolerances():
+#: (method, rtol = atol) of the tolerance table
+TOLERANCES = [("dopri5", 1e-6), ("dopri5", 1e-7), ("dopri5", 3e-8), ("dopri5", 1e-8),
+              ("dop853", 1e-4), ("dop853", 3e-5), ("dop853", 1e-5), ("dop853", 3e-6),
+              ("dop853", 1e-6), ("dop853", 1e-7)]  # fmt: skip
+
+
+def tolerances(quick=False, only=None):
+    """Item 3's table: per method and tolerance, the largest and median relative ISE error of
+    the 402-run beta sweep and of a 1,000-run +-10 % Monte Carlo, against DOP853 at
+    rtol = atol = 1e-12 (checked against Dormand-Prince at 1e-11), and the time of each sweep
+    (best of two, all cores).  Errors are over the runs that complete in both; runs that end
+    otherwise than the reference (status, tracked verdict) are counted.  Runs whose two tight
+    references disagree by more than 1e-8 (the Monte Carlo's draws at the edge of losing the
+    loop, where the ISE hangs on rounding) are counted and left out."""
     from dobadrc.experiments.crane import CraneScenario, crane_sweep
     from dobadrc.plants.crane import UNCERTAIN_PARAMS
     from dobadrc.studies import grid_points, monte_carlo_points
@@ -99,41 +113,75 @@ def tolerances():
     base = CraneScenario()
     gen = base.to_scenario()
     nominal = dict(zip(gen.plant.param_names, gen.plant_params(), strict=True))
+    nb, nmc = (51, 100) if quick else (201, 500)
     cases = {
-        "beta sweep (202 runs)": grid_points(SCHEMES, np.linspace(0.5, 1.5, 101)),
-        "Monte Carlo (60 runs)": monte_carlo_points(
-            SCHEMES, [1.0], 30, seed=0, spread=0.1, names=list(UNCERTAIN_PARAMS), nominal=nominal
+        f"beta sweep ({2 * nb} runs)": grid_points(SCHEMES, np.linspace(0.5, 1.5, nb)),
+        f"Monte Carlo ({2 * nmc} runs)": monte_carlo_points(
+            SCHEMES, [1.0], nmc, seed=0, spread=0.1, names=list(UNCERTAIN_PARAMS), nominal=nominal
         ),
     }
-    tols = [(1e-5, 1e-5), (1e-6, 1e-6), (1e-6, 1e-10), (1e-7, 1e-7), (1e-7, 1e-10),
-            (3e-8, 3e-8), (1e-8, 1e-8)]  # fmt: skip
-    print("largest (median) relative ISE error against rtol = atol = 1e-11, time per sweep:")
+
+    def errors(rows, ref, skip=()):
+        """Relative ISE errors over the runs that completed in both (but ``skip``), and how
+        many runs end otherwise than the reference (status or tracked verdict)."""
+        err, flips = [], 0
+        for i, (r, q) in enumerate(zip(rows, ref, strict=True)):
+            if i in skip:
+                continue
+            flips += (r["status"], r["tracked"]) != (q["status"], q["tracked"])
+            if r["status"] == q["status"] == "completed":
+                err += [abs(r[k] / q[k] - 1) for k in ("ISE_y1", "ISE_y2")]
+        return np.array(err), flips
+
+    KEYS = ("ISE_y1", "ISE_y2")
+
+    def ill_conditioned(check, ref):
+        """The runs whose two tight references (different methods) differ by more than 1e-8
+        in an ISE or in their verdict: their answer is not fixed to 1e-6 by any tolerance."""
+        return {i for i, (r, q) in enumerate(zip(check, ref, strict=True))
+                if (r["status"], r["tracked"]) != (q["status"], q["tracked"])
+                or (q["status"] == "completed"
+                    and max(abs(r[k] / q[k] - 1) for k in KEYS) > 1e-8)}  # fmt: skip
+
+    print("largest (median) relative ISE error against DOP853 at rtol = atol = 1e-12 over the "
+          "runs both complete, verdicts that differ, time per sweep (best of two):")  # fmt: skip
     for name, pts in cases.items():
-        ref = crane_sweep(_with_tol(base, 1e-11, 1e-11), pts, progress=False)
-        for rtol, atol in tols:
-            sc = _with_tol(base, rtol, atol)
+        if only and not name.startswith(only):
+            continue
+        ref = crane_sweep(_with_tol(base, 1e-12, 1e-12, "dop853"), pts, progress=False)
+        check = crane_sweep(_with_tol(base, 1e-11, 1e-11), pts, progress=False)
+        done = sum(q["status"] == "completed" for q in ref)
+        ill = ill_conditioned(check, ref)
+        err, flips = errors(check, ref)
+        print(f"  {name}: {done} runs complete at the reference; Dormand-Prince at 1e-11 "
+              f"against it: {err.max():.1e}, {flips} verdicts differ; {len(ill)} "
+              f"ill-conditioned runs (the two differ by > 1e-8) left out below")  # fmt: skip
+        for method, tol in TOLERANCES:
+            sc = _with_tol(base, tol, tol, method)
             best = np.inf
             for _ in range(2):
                 t0 = time.perf_counter()
                 rows = crane_sweep(sc, pts, progress=False)
                 best = min(best, time.perf_counter() - t0)
-            err = [abs(r[k] / q[k] - 1) for r, q in zip(rows, ref, strict=True)
-                   if q["status"] == "completed" for k in ("ISE_y1", "ISE_y2")]  # fmt: skip
-            print(f"  {name}, rtol {rtol:g} atol {atol:g}: {max(err):.1e} ({np.median(err):.1e}), "
-                  f"{best:.2f} s")  # fmt: skip
+            err, flips = errors(rows, ref, ill)
+            mark = "  <= 1e-6" if err.max() <= 1e-6 else ""
+            print(f"  {name}, {method} rtol = atol = {tol:g}: {err.max():.1e} "
+                  f"({np.median(err):.1e}), {flips} verdicts differ, {best:.2f} s{mark}",
+                  flush=True)  # fmt: skip
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scipy-points", type=int, default=4, help="scipy runs (default: 4)")
-    ap.add_argument("--tolerances", action="store_true", help="also item 3's table")
+    ap.add_argument("--tolerances", action="store_true", help="also the tolerance table")
+    ap.add_argument("--quick", action="store_true", help="a smaller tolerance table")
     args = ap.parse_args()
     import numba
 
     print(f"numba threads: {numba.get_num_threads()}; cpu: {os.cpu_count()}")
     sweep_ratio(args.scipy_points)
     if args.tolerances:
-        tolerances()
+        tolerances(args.quick)
 
 
 if __name__ == "__main__":

@@ -3,8 +3,9 @@
 
 Engines, each over rtol = atol in 1e-4 .. 1e-10:
 
-* ``fast``          dobadrc's engine, one run (``simulate(..., record=False)``);
-* ``fast x1000``    the same run in a batch of 1,000 on all cores (time per run);
+* ``fast dop853``, ``fast dopri5``   dobadrc's engine with each of its methods, one run
+  (``simulate(..., record=False)``);
+* ``fast ... x1000``    the same run in a batch of 1,000 on all cores (time per run);
 * ``scipy-RK45/DOP853/LSODA (numpy)``  ``solve_ivp`` on the closed loop written in numpy
   (plant ``Plant.f``, each controller's state space, references, SPEC's disturbances, ISE
   as a state): what a user writes by hand;
@@ -30,6 +31,7 @@ import csv
 import math
 import os
 import time
+from dataclasses import replace
 
 import numpy as np
 
@@ -181,10 +183,13 @@ def main():
     def err(ise):
         return float(np.max(np.abs(np.asarray(ise) / ise_ref - 1)))
 
-    engines = {
-        "fast": lambda r: (lambda res: [res.ISE(0), res.ISE(1)])(
-            simulate(sc, record=False, rtol=r, atol=r)),
-        f"fast x{args.batch}": None,  # timed as a batch below
+    by_method = {m: sc.replace(solver=replace(sc.solver, method=m)) for m in ("dop853", "dopri5")}
+    engines = {}
+    for m, scm in by_method.items():
+        engines[f"fast {m}"] = lambda r, scm=scm: (lambda res: [res.ISE(0), res.ISE(1)])(
+            simulate(scm, record=False, rtol=r, atol=r))  # fmt: skip
+        engines[f"fast {m} x{args.batch}"] = m  # timed as a batch below
+    engines |= {
         "scipy-DOP853 (compiled)": lambda r: (lambda res: [res.ISE(0), res.ISE(1)])(
             simulate(sc, "reference", record=False, rtol=r, atol=r)),
         "scipy-RK45 (numpy)": lambda r: solve_split(rhs, s0, sc.t_final, breaks, "RK45", r)[-2:],
@@ -199,8 +204,8 @@ def main():
         for name, fn in engines.items():
             if r < SLOW_FLOOR.get(name, 0.0):
                 continue
-            if fn is None:
-                setups = [build(sc)] * args.batch
+            if isinstance(fn, str):
+                setups = [build(by_method[fn])] * args.batch
                 t0 = time.perf_counter()
                 out = run_batch(setups, rtol=r, atol=r)
                 dt = (time.perf_counter() - t0) / args.batch
@@ -219,7 +224,7 @@ def main():
         w.writerows(rows)
     print("\nspeed-up of the fast engine (batch) at equal accuracy: for each accuracy the fast "
           "batch reaches, against the fastest alternative that reaches it too")  # fmt: skip
-    ours = [x for x in rows if x["engine"].startswith("fast x")]
+    ours = [x for x in rows if x["engine"].startswith("fast ") and " x" in x["engine"]]
     others = [x for x in rows if not x["engine"].startswith("fast")]
     for o in ours:
         acc = o["ise_rel_error"]
@@ -229,8 +234,8 @@ def main():
             continue
         best = min(ok, key=lambda x: x["time_per_run_s"])
         gain = best["time_per_run_s"] / o["time_per_run_s"]
-        print(f"  ISE error <= {acc:.1e} (rtol {o['rtol']:.0e}): {gain:8.0f}x faster than "
-              f"{best['engine']} at rtol {best['rtol']:.0e}")  # fmt: skip
+        print(f"  {o['engine']}: ISE error <= {acc:.1e} (rtol {o['rtol']:.0e}): {gain:8.0f}x "
+              f"faster than {best['engine']} at rtol {best['rtol']:.0e}")  # fmt: skip
     import matplotlib
 
     matplotlib.use("Agg")

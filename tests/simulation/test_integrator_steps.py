@@ -1,4 +1,5 @@
-"""The compiled Dormand-Prince takes exactly the steps its documented algorithm takes.
+"""The compiled Dormand-Prince (``method = "dopri5"``) takes exactly the steps its documented
+algorithm takes.
 
 Independent reference: a plain-Python Dormand-Prince 5(4) written here from the published
 method (Dormand & Prince 1980 tableau, as in Hairer, Norsett & Wanner, Solving ODEs I,
@@ -21,7 +22,7 @@ import numpy as np
 import pytest
 
 from dobadrc import Channel, ConstantReference, Scenario, SineDisturbance, chain, simulate
-from dobadrc.loop import build
+from dobadrc.loop import SolverSettings, build
 from dobadrc.simulation._reference_engine import _rhs_callable
 
 C = [0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0]
@@ -79,7 +80,7 @@ def loop():
     ch = Channel(output=0, input=0, order=2, scheme="dob_adrc", beta=1.0,
                  tuning=(4.0, 1.0, 0.2), reference=ConstantReference(0.0))  # fmt: skip
     return Scenario(chain(2), [ch], [SineDisturbance(input=1, amplitude=1.0, omega=3.0)],
-                    t_final=6.0)  # fmt: skip
+                    t_final=6.0, solver=SolverSettings(method="dopri5"))  # fmt: skip
 
 
 @pytest.mark.parametrize(("rtol", "atol"), [(1e-4, 1e-12), (1e-8, 1e-16)])

@@ -128,7 +128,8 @@ def _perturbed_fields():
         "delay": True, "observer_input": "command", "name": "other",
         "tracking_band": 0.1, "controller": None,
     }  # fmt: skip
-    solver = {"rtol": 1e-9, "atol": 1e-9, "output_dt": 0.02, "max_steps": 999, "norm_size": 7}
+    solver = {"rtol": 1e-9, "atol": 1e-9, "output_dt": 0.02, "max_steps": 999, "norm_size": 7,
+              "method": "dop853"}  # fmt: skip
     scen = {"disturbances": (StepDisturbance(0, 1.0, 2.0),), "t_final": 4.0, "params": {"k": 2.0},
             "x0": [0.1, 0.0], "name": "renamed"}  # fmt: skip
     fields = {f.name for f in dataclasses.fields(Channel)}

@@ -61,7 +61,9 @@ class SolverSettings:
     max_steps: int = 2_000_000
     #: the error RMS divides by this many states (None: the run's state count)
     norm_size: int | None = None
-    #: the fast engine's method: ``"dopri5"`` (Dormand-Prince 5(4)) or ``"dop853"``
+    #: the fast engine's method: ``"dopri5"`` (Dormand-Prince 5(4), the default) or
+    #: ``"dop853"`` (order 8: every ISE of the crane's beta sweep to 2e-7 at rtol 1e-5, in
+    #: half the time, but a lightly damped mode's recorded signals can then be far off)
     method: str = "dopri5"
 
     def __post_init__(self):

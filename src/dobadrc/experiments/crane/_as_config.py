@@ -37,8 +37,10 @@ def crane_config(scenario: CraneScenario | None = None, scheme: str = "dob_adrc"
     changed = {k: v for k, v in sc.crane.as_dict().items() if v != default[k]}
     plant = {"kind": "crane"} | ({"params": changed} if changed else {})
     s = gen.solver
-    solver = {"rtol": s.rtol, "atol": s.atol, "output_dt": s.output_dt,
-              "max_steps": s.max_steps, "norm_size": s.norm_size, "method": s.method}  # fmt: skip
+    solver = {"method": s.method, "rtol": s.rtol, "atol": s.atol, "output_dt": s.output_dt,
+              "max_steps": s.max_steps}  # fmt: skip
+    if s.norm_size is not None:  # Dormand-Prince's first-release norm (22 states)
+        solver["norm_size"] = s.norm_size
     return {"name": gen.name, "t_final": gen.t_final, "plant": plant,
             "channel": [_channel(ch) for ch in gen.channels], "disturbance": dist,
             "solver": solver}  # fmt: skip

@@ -89,7 +89,7 @@ def crane_scenario_from_config(data: dict) -> tuple:
     solver = dict(data.get("solver", {}))
     norm_size = solver.pop("norm_size", None)  # the experiment fills in its own when absent
     fields["solver"] = SolverSettings(**solver)
-    if crane_config(CraneScenario(**fields))["solver"]["norm_size"] != norm_size:
+    if crane_config(CraneScenario(**fields))["solver"].get("norm_size") != norm_size:
         fields["solver"] = SolverSettings(**solver, norm_size=norm_size)
     for key in _SAMPLED:
         if key in y1:

@@ -41,6 +41,7 @@ A TOML file sets any subset (unknown keys are errors that name the field)::
 
     [crane]                    # any CraneParams field, e.g. m2 = 60.0
     [solver]
+    method = "dopri5"          # or "dop853"
     rtol = 1e-8
     atol = 1e-8
     output_dt = 0.01
@@ -153,7 +154,7 @@ class CraneScenario:
     )
     solver: SolverSettings = field(
         default=SolverSettings(),
-        metadata=_doc("integrator settings: rtol, atol, output_dt, max_steps"),
+        metadata=_doc("integrator settings: method, rtol, atol, output_dt, max_steps"),
     )
     waveform: str = field(
         default="spec",
@@ -312,8 +313,10 @@ class CraneScenario:
                 TabulatedDisturbance(d1, lambda t: _row(fn, t, 0), self.table_dt),
                 TabulatedDisturbance(d2, lambda t: _row(fn, t, 1), self.table_dt),
             )
-        # the first release's error norm averaged over 22 padded slots: kept (exact numbers)
-        solver = self.solver if self.solver.norm_size else replace(self.solver, norm_size=22)
+        # the first release's error norm averaged over 22 padded slots: kept for its method
+        # (exact numbers); another method's norm averages over the run's states
+        keep = self.solver.norm_size or self.solver.method != "dopri5"
+        solver = self.solver if keep else replace(self.solver, norm_size=22)
         return Scenario(self.plant(crane), chans, dist, self.T, solver, name=f"crane/{scheme}")
 
     def replace(self, **changes) -> CraneScenario:
