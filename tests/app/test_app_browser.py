@@ -166,6 +166,13 @@ def test_page_end_to_end(app, tmp_path):
         counts = dict(page.evaluate(JS_DATA, PLOTS))
         assert all(counts[n] > 100 for n in PLOTS), counts  # every plot has its data
         assert page.locator("canvas").count() >= len(PLOTS)
+        # the loop's Bode plots come with the margins (their numbers: test_app_numbers)
+        loops = ["loop-y1", "loop-y2"]
+        assert _wait(lambda: all(c > 100 for _, c in page.evaluate(JS_DATA, loops)))
+        titles = page.evaluate(
+            "ns => ns.map(n => window.Bokeh.documents[0].get_model_by_name(n).title.text)", loops
+        )
+        assert all(t.endswith("on the plant") for t in titles), titles
         ise0 = _ise(page, "y1")
         assert ise0 == pytest.approx(
             0.0031831, rel=1e-4

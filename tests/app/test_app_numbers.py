@@ -62,3 +62,31 @@ def test_the_beta_interval_cells_are_the_loops_stability_ends(on):
         for end, inward in ((lo, 1.002), (hi, 1 / 1.002)):
             assert _abscissa(scheme, n, end * inward) < 0, (name, end)
             assert _abscissa(scheme, n, end / inward) > 0, (name, end)
+
+
+@pytest.mark.parametrize("on", ["plant", "nominal chain"])
+def test_the_loop_bode_plot_is_the_loop_the_margins_are_of(on):
+    """The loop plot's data against python-control: ``|L| = |P H|`` on the grid, the phase
+    that of ``-P H`` (``u = H e``, ``e = y - r``: the loop closes with a minus) up to whole
+    turns; and on the page's own curve the shown margins: 0 dB and ``180 + phase`` equal to
+    the phase margin at the shown crossover (interpolated on the 300-point grid)."""
+    from dobadrc.app._model import OMEGA
+
+    cfg = _config()
+    model = AppModel(cfg)
+    ev = model.evaluate(cfg)
+    model.margins(ev, on)
+    for name, scheme, n in CHANNELS:
+        a = ev.analysis[name]
+        c = design_from_paper(scheme, n, BETA, wn=1.0, zeta=1.0, eps=0.2, eps_on="observer")
+        H = c.system().close_loop("u", "u_applied").to_control()[0, 0]
+        P = control.tf([BETA], [1.0] + [0.0] * n)
+        ref = -np.asarray(control.evalfr(P * H, 1j * OMEGA)).ravel()
+        np.testing.assert_allclose(a.loop["mag_db"], 20 * np.log10(np.abs(ref)), atol=1e-7)
+        turns = (a.loop["phase_deg"] - np.degrees(np.angle(ref))) / 360.0
+        np.testing.assert_allclose(turns, np.round(turns), atol=1e-9)
+        m = a.margins
+        wc = m["crossover_rad_s"]
+        assert abs(np.interp(np.log(wc), np.log(OMEGA), a.loop["mag_db"])) < 0.05
+        pm = 180.0 + np.interp(np.log(wc), np.log(OMEGA), a.loop["phase_deg"])
+        assert pm == pytest.approx(m["phase_margin_deg"], abs=0.5), (name, pm, m)

@@ -27,7 +27,7 @@ from .._toml import dumps
 from ..config._parser import scenario_from_config
 from ..simulation import simulate
 
-__all__ = ["MARGINS_ON", "AppModel", "ChannelAnalysis", "Evaluation"]
+__all__ = ["MARGINS_ON", "AppModel", "ChannelAnalysis", "Evaluation", "loop_bode"]
 
 #: Bode grid [rad/s]
 OMEGA = np.logspace(-2, 3, 300)
@@ -46,6 +46,11 @@ class ChannelAnalysis:
 
     bode: dict
     margins: dict | None = None
+    #: the loop the margins are of, on :data:`OMEGA`: ``{"mag_db", "phase_deg"}`` of
+    #: ``L(j w)`` (``L(exp(j w Ts))`` for a sampled channel, NaN above its Nyquist
+    #: frequency), the phase unwrapped and placed so that ``180 + phase`` at the crossover is
+    #: the phase margin; ``None`` until the margins are computed
+    loop: dict | None = None
 
 
 @dataclass
@@ -94,28 +99,50 @@ def _shown(m, beta_min, beta_max) -> dict:
             "beta_scale_max": beta_max}  # fmt: skip
 
 
-def _margins(channel, controller) -> dict:
+def loop_bode(L, crossover) -> dict:
+    """``{"mag_db", "phase_deg"}`` of the loop gain ``L`` on :data:`OMEGA` (see
+    :attr:`ChannelAnalysis.loop`; ``crossover`` [rad/s] or ``None``)."""
+    with np.errstate(all="ignore"):
+        v = L(OMEGA)
+        mag = 20.0 * np.log10(np.abs(v))
+        phase = np.degrees(np.unwrap(np.angle(v)))
+    if L.Ts is not None:
+        above = OMEGA > np.pi / L.Ts
+        mag[above] = np.nan
+        phase[above] = np.nan
+    ok = np.isfinite(phase)
+    if np.any(ok):
+        at = phase[ok][0] if crossover is None else np.interp(crossover, OMEGA[ok], phase[ok])
+        phase -= 360.0 * np.ceil(at / 360.0)  # the reference point's phase in (-360, 0]
+    return {"mag_db": mag, "phase_deg": phase}
+
+
+def _margins(channel, controller) -> tuple:
     from ..analysis import beta_interval, loop_gain, loop_margins
     from ..design import discretize_controller
 
     dc = None
     if channel.sample_time is not None:
         dc = discretize_controller(controller, channel.sample_time, channel.discretization)
-    m = loop_margins(loop_gain(controller, dc, channel.delay))
+    L = loop_gain(controller, dc, channel.delay)
+    m = loop_margins(L)
     iv = beta_interval(controller, dc, channel.delay)
-    return _shown(m, iv["beta_scale_min"], iv["beta_scale_max"])
+    return _shown(m, iv["beta_scale_min"], iv["beta_scale_max"]), loop_bode(L, m.crossover_rad_s)
 
 
-def _plant_margins(scenario, name: str) -> dict:
+def _plant_margins(scenario, name: str) -> tuple:
     """The margins of channel ``name``'s loop on the plant itself, the other loops closed,
     linearised at the operating point (what ``dobadrc robust --config F --margins`` gives),
     with the beta-scale interval they imply (``s`` in ``(1/gm_upper, 1/gm_lower)``: the
-    controller's gain goes as ``1/s``)."""
-    from ..analysis._plant_loops import plant_loop_margins
+    controller's gain goes as ``1/s``), and the loop's Bode data."""
+    from ..analysis import loop_margins
+    from ..analysis._plant_loops import plant_loop_gain
 
-    m = plant_loop_margins(scenario, name)
+    L = plant_loop_gain(scenario, name)
+    m = loop_margins(L)
     lo, hi = m.gain_margin_upper, m.gain_margin_lower
-    return _shown(m, None if lo is None else 1.0 / lo, None if hi is None else 1.0 / hi)
+    shown = _shown(m, None if lo is None else 1.0 / lo, None if hi is None else 1.0 / hi)
+    return shown, loop_bode(L, m.crossover_rad_s)
 
 
 #: what the page's margins are of: the loop on the plant (the default), or on the nominal
@@ -187,17 +214,17 @@ class AppModel:
                 try:
                     if on == "plant":
                         try:
-                            self._margins[key] = {**_plant_margins(sc, name), "on": "plant"}
+                            (m, bode), of = _plant_margins(sc, name), "plant"
                         except ValueError as exc:
-                            self._margins[key] = {**_margins(ch, ch.design()),
-                                                  "on": f"nominal chain ({exc})"}  # fmt: skip
+                            (m, bode), of = _margins(ch, ch.design()), f"nominal chain ({exc})"
                     else:
-                        self._margins[key] = {**_margins(ch, ch.design()), "on": "nominal chain"}
+                        (m, bode), of = _margins(ch, ch.design()), "nominal chain"
+                    self._margins[key] = ({**m, "on": of}, bode)
                 except (ValueError, np.linalg.LinAlgError) as exc:
-                    self._margins[key] = {"error": str(exc)}
+                    self._margins[key] = ({"error": str(exc)}, None)
                 if len(self._margins) > 512:
                     self._margins.pop(next(iter(self._margins)))
-            ev.analysis[name].margins = self._margins[key]
+            ev.analysis[name].margins, ev.analysis[name].loop = self._margins[key]
 
     def toml(self, config: dict) -> str:
         """``config`` as the TOML file ``dobadrc run`` accepts."""

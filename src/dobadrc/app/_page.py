@@ -314,6 +314,8 @@ class TuningPage:
         t0 = time.perf_counter()
         if ev.ok and plots:
             self.plots.update(ev)
+        elif ev.ok:  # the margins came: the loop's Bode plot
+            self.plots.update_loop(ev)
         self.numbers.object = numbers_html(ev, gen)
         if TRACE and t_done is not None:
             now = time.perf_counter()

@@ -1,6 +1,6 @@
-"""The page's Bokeh figures: per channel a Bode plot and four response panels (output and
-reference, error, input, the observers' estimates), updated in place through their data
-sources."""
+"""The page's Bokeh figures: per channel the nominal chain's sensitivities, four response
+panels (output and reference, error, input, the observers' estimates) and the Bode plot of the
+loop the margins are of, updated in place through their data sources."""
 
 from __future__ import annotations
 
@@ -14,8 +14,8 @@ COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b")
 
 
 class Plots:
-    """The Bokeh figures (one Bode plot and four response panels per channel), updated in
-    place through their data sources."""
+    """The Bokeh figures (per channel: sensitivities, four response panels, the loop's Bode
+    plot), updated in place through their data sources."""
 
     def __init__(self, channels):
         from bokeh.layouts import gridplot
@@ -23,6 +23,7 @@ class Plots:
         from bokeh.plotting import figure
 
         self.src, rows, self.legends = {}, [], {}
+        self.loop_titles, self.phase_ranges = {}, {}
         self.names = [ch.get("name", f"ch{k}") for k, ch in enumerate(channels)]
         x_range = None
         for name in self.names:
@@ -58,8 +59,50 @@ class Plots:
                     self.legends[name] = f.legend[0]
                 self.src[f"{key}-{name}"] = src
                 panels.append(f)
-            rows += [panels[:3], [*panels[3:], None]]
+            panels.append(self._loop_figure(name))
+            rows += [panels[:3], panels[3:]]
         self.layout = gridplot(rows, toolbar_location="right")
+
+    def _loop_figure(self, name):
+        """The Bode plot of the loop the margins are of: magnitude [dB] on the left axis,
+        phase [deg] on the right one (drawn when the margins come)."""
+        from bokeh.models import ColumnDataSource, LinearAxis, Range1d
+        from bokeh.plotting import figure
+
+        f = figure(title=f"{name}: loop L(jw) (computing ...)", x_axis_type="log", height=230,
+                   width=400, x_axis_label="omega [rad/s]", y_axis_label="|L| [dB]",
+                   name=f"loop-{name}")  # fmt: skip
+        f.extra_y_ranges = {"phase": Range1d(-360.0, 0.0)}
+        f.add_layout(LinearAxis(y_range_name="phase", axis_label="phase [deg]"), "right")
+        src = ColumnDataSource({"w": OMEGA, "mag": OMEGA * np.nan, "phase": OMEGA * np.nan})
+        f.line("w", "mag", source=src, color=COLORS[0], legend_label="|L|")
+        f.line("w", "phase", source=src, color=COLORS[1], legend_label="phase",
+               y_range_name="phase")  # fmt: skip
+        f.add_layout(f.legend[0], "right")
+        self.src[f"loop-{name}"] = src
+        self.loop_titles[name] = f.title
+        self.phase_ranges[name] = f.extra_y_ranges["phase"]
+        return f
+
+    def update_loop(self, ev: Evaluation):
+        """Draw the loop Bode data of ``ev``'s margins (NaN, and the title saying so, until
+        they are computed: never the previous evaluation's curves)."""
+        for name in self.names:
+            a = ev.analysis.get(name)
+            loop = a.loop if a is not None else None
+            nan = OMEGA * np.nan
+            if loop is None:
+                self.src[f"loop-{name}"].data = {"w": OMEGA, "mag": nan, "phase": nan}
+                self.loop_titles[name].text = f"{name}: loop L(jw) (computing ...)"
+                continue
+            on = (a.margins or {}).get("on", "")
+            self.src[f"loop-{name}"].data = {"w": OMEGA, "mag": loop["mag_db"],
+                                             "phase": loop["phase_deg"]}  # fmt: skip
+            self.loop_titles[name].text = f"{name}: loop L(jw) on the {on.split(' (')[0]}"
+            ph = loop["phase_deg"][np.isfinite(loop["phase_deg"])]
+            if ph.size:
+                self.phase_ranges[name].start = 90.0 * np.floor(ph.min() / 90.0)
+                self.phase_ranges[name].end = 90.0 * np.ceil(ph.max() / 90.0)
 
     def update(self, ev: Evaluation):
         """Draw evaluation ``ev``: its signals in the response panels, its Bode data."""
@@ -84,3 +127,4 @@ class Plots:
                 self.src[f"bode-{name}"].data = {
                     "w": OMEGA, "a": b["e/xi"], "b": b.get("z/xi (estimate)", nan),
                     "c": b.get("residual", nan)}  # fmt: skip
+        self.update_loop(ev)
