@@ -29,6 +29,8 @@ CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 if not os.path.exists(CHROMIUM):
     pytest.skip("Debian's chromium is not installed", allow_module_level=True)
 
+from dobadrc.app._plots import STALE_FILL  # noqa: E402
+
 #: one worker starts the server once for both tests (pytest -n 2 --dist loadgroup)
 pytestmark = pytest.mark.xdist_group("app")
 
@@ -65,6 +67,9 @@ def app():
         if "serving" in line or proc.poll() is not None:
             break
     assert f"http://127.0.0.1:{port}/" in lines[-1], "".join(lines)
+    # the start-up says what it is doing before it serves (a cold start compiles for a minute)
+    said = "".join(lines[:-1])
+    assert "building the plant" in said and "first run done" in said, said
     yield proc, port
     if proc.poll() is None:
         proc.send_signal(signal.SIGINT)
@@ -152,6 +157,10 @@ JS_DATA = """names => names.map(n => {
 })"""
 
 
+JS_FILL = """names => names.map(
+  n => window.Bokeh.documents[0].get_model_by_name(n).background_fill_color)"""
+
+
 def test_page_end_to_end(app, tmp_path):
     from dobadrc.cli import main
 
@@ -184,6 +193,23 @@ def test_page_end_to_end(app, tmp_path):
         assert _wait(lambda: _ise(page, "y1") != ise0), "the ISE did not change"
         assert _wait(lambda: page.get_by_text("margins: computing").count() == 0)
         shown = _ise(page, "y1"), _ise(page, "y2")
+
+        # a refused value (a limit on a continuous channel): the reason shown, the plots
+        # greyed as the last accepted values; cleared, they are drawn again on white
+        def fills():
+            return page.evaluate(JS_FILL, PLOTS)
+
+        limit = page.locator(".y1-limit-hi input")
+        limit.fill("5")
+        limit.press("Enter")
+        assert _wait(lambda: page.locator("#message").count() == 1)
+        assert "sampled-data controllers only" in page.locator("#message").inner_text()
+        assert _wait(lambda: set(fills()) == {STALE_FILL}), fills()
+        limit.fill("")
+        limit.press("Enter")
+        assert _wait(lambda: page.locator("#message").count() == 0)
+        assert _wait(lambda: set(fills()) == {"#ffffff"}), fills()
+        assert _ise(page, "y1") == shown[0]
         page.screenshot(path=str(tmp_path / "app.png"), full_page=True)
         assert (tmp_path / "app.png").stat().st_size > 20_000
 

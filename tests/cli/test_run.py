@@ -198,3 +198,32 @@ def test_commands_that_draw_nothing_import_no_plotting_library(tmp_path, argv):
     r = subprocess.run([sys.executable, "-c", probe, *argv], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert r.stdout.strip().splitlines()[-1] == "[]"
+
+
+def test_a_one_sided_limit_is_written_with_inf(tmp_path):
+    """``limit = [-inf, hi]`` (TOML's inf, as the tuning page exports a limit with one side
+    empty) limits only the top: the applied input never exceeds ``hi`` and goes far below
+    ``-hi`` when the move decelerates (the chain's rest-to-rest move needs about 2.9 either
+    way, u = r'' / beta); NaN is refused."""
+    import math
+
+    import numpy as np
+
+    from dobadrc.config import load_config
+    from dobadrc.simulation import simulate
+
+    text = (
+        't_final = 2.0\n[plant]\nkind = "chain"\norder = 2\n[plant.params]\nbeta = 2.0\n'
+        "[[channel]]\norder = 2\nbeta = 2.0\nwn = 8.0\nzeta = 1.0\neps = 0.25\n"
+        "sample_time = 0.002\nlimit = LIMIT\n"
+        '[channel.reference]\nkind = "bezier"\ninitial = 0.0\nfinal = 1.0\nt0 = 0.1\ntf = 1.1\n'
+    )
+    path = tmp_path / "one_sided.toml"
+    path.write_text(text.replace("LIMIT", "[-inf, 0.5]"))
+    sc = load_config(str(path))
+    assert sc.channels[0].limits == (-math.inf, 0.5)
+    u = simulate(sc).signals()["y.input"]
+    assert np.max(u) <= 0.5 + 1e-12 and np.min(u) < -1.5
+    path.write_text(text.replace("LIMIT", "[nan, 0.5]"))
+    with pytest.raises(ValueError, match="limit: must be a finite number"):
+        load_config(str(path))

@@ -21,7 +21,9 @@ def _fmt(v, unit=""):
 def numbers_html(ev, gen: int) -> str:
     """The table of evaluation ``ev`` (:class:`~dobadrc.app.Evaluation`), update ``gen``."""
     if not ev.ok:
-        return f'<div id="message" style="color:#b00">{html.escape(ev.message)}</div>'
+        return (f'<div id="message" style="color:#b00">refused: {html.escape(ev.message)}</div>'
+                "<div style='font-size:80%'>the plots (greyed) show the last accepted values"
+                "</div>")  # fmt: skip
     verdict = "stable" if ev.stable else "unstable"
     color = "#070" if ev.stable else "#b00"
     rows = []

@@ -111,9 +111,11 @@ class TuningPage:
             "wo": self._slider("wo [rad/s]", ch.get("wo", wn0 / eps0), wn0 / 10, wn0 * 100,
                                wn0 / 100, f"{name}-wo"),  # fmt: skip
             "limit_lo": pn.widgets.FloatInput(label="input limit: low (empty: none; sampled only)",
-                                              value=_limits(ch)[0]),
+                                              value=_limits(ch)[0],
+                                              css_classes=[f"{name}-limit-lo"]),
             "limit_hi": pn.widgets.FloatInput(label="input limit: high (empty: none)",
-                                              value=_limits(ch)[1]),
+                                              value=_limits(ch)[1],
+                                              css_classes=[f"{name}-limit-hi"]),
         }  # fmt: skip
         for key in ("scheme", "order", "eps_on", "limit_lo", "limit_hi"):
             self._watch(w[key], lambda e: self.request())
@@ -313,9 +315,12 @@ class TuningPage:
         self.last = ev
         t0 = time.perf_counter()
         if ev.ok and plots:
+            self.plots.stale(False)
             self.plots.update(ev)
         elif ev.ok:  # the margins came: the loop's Bode plot
             self.plots.update_loop(ev)
+        else:  # refused: the plots keep the last accepted values, greyed
+            self.plots.stale(True)
         self.numbers.object = numbers_html(ev, gen)
         if TRACE and t_done is not None:
             now = time.perf_counter()

@@ -8,9 +8,11 @@ import numpy as np
 
 from ._model import OMEGA, Evaluation
 
-__all__ = ["COLORS", "Plots"]
+__all__ = ["COLORS", "STALE_FILL", "Plots"]
 
 COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b")
+#: the background of plots that show the last accepted values (the current ones refused)
+STALE_FILL = "#e4e4e4"
 
 
 class Plots:
@@ -61,7 +63,14 @@ class Plots:
                 panels.append(f)
             panels.append(self._loop_figure(name))
             rows += [panels[:3], panels[3:]]
+        self.figures = [f for row in rows for f in row if f is not None]
         self.layout = gridplot(rows, toolbar_location="right")
+
+    def stale(self, flag: bool):
+        """Grey every plot's background while the page's values are refused (the plots then
+        show the last accepted ones), white again when an evaluation is drawn."""
+        for f in self.figures:
+            f.background_fill_color = STALE_FILL if flag else "#ffffff"
 
     def _loop_figure(self, name):
         """The Bode plot of the loop the margins are of: magnitude [dB] on the left axis,

@@ -101,11 +101,18 @@ def serve(config: dict, base_dir: str = ".", port: int = 5006, *, open_browser: 
           fixed_order: bool = False, log=print) -> None:  # fmt: skip
     """Build the model (the plant once, the engine compiled by a first run), serve the page,
     print its URL and run until Ctrl-C (which stops the server and returns)."""
+    from ..simulation._engines import compile_notice
+
     t0 = time.perf_counter()
+    log("dobadrc app: building the plant and its loops ...", flush=True)
     model = AppModel(config, base_dir)
+    note = compile_notice()
+    log(f"dobadrc app: {note or 'loading the compiled engine'} ...", flush=True)
     first = model.evaluate(model.config)  # compiles (or loads) the engine before serving
     if not first.ok:
         raise ValueError(first.message)
+    log(f"dobadrc app: first run done ({time.perf_counter() - t0:.1f} s); starting the "
+        "server ...", flush=True)  # fmt: skip
     server = make_server(model, port, fixed_order)
     server.start()
     url = f"http://{ADDRESS}:{port}/"

@@ -38,9 +38,12 @@ def check_unknown(d, allowed, field):
             )
 
 
-def as_number(v, field, positive=False):
-    """``v`` as a finite float (``positive``: also > 0); booleans are not numbers."""
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+def as_number(v, field, positive=False, *, infinite=False):
+    """``v`` as a finite float (``positive``: also > 0; ``infinite``: ``inf`` and ``-inf``
+    allowed too, never NaN); booleans are not numbers."""
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or math.isnan(v):
+        raise field_error(field, f"must be a finite number (got {v!r})")
+    if not infinite and not math.isfinite(v):
         raise field_error(field, f"must be a finite number (got {v!r})")
     if positive and v <= 0:
         raise field_error(field, f"must be > 0 (got {v!r})")

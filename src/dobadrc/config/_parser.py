@@ -127,7 +127,7 @@ def _channel(d, k):
     if "limit" in d:
         v = d["limit"]
         kw["limit"] = (
-            tuple(as_number(x, f"{f}.limit") for x in v)
+            tuple(as_number(x, f"{f}.limit", infinite=True) for x in v)  # -inf: no lower
             if isinstance(v, list)
             else as_number(v, f"{f}.limit", positive=True)
         )

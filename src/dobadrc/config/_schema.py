@@ -279,7 +279,7 @@ def config_tables() -> tuple:
                 ConfigKey(
                     "limit",
                     "number or [lo, hi]",
-                    "magnitude limit on the total input (L: [-L, L])",
+                    "magnitude limit on the total input (L: [-L, L]; [lo, hi], inf: a free side)",
                     _field(ch, "limit"),
                 ),
                 ConfigKey(
