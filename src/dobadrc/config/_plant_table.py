@@ -97,11 +97,14 @@ def plant_from_table(pl, base_dir, need_inputs=1) -> Plant:
         except Exception as exc:
             raise field_error("plant.output", f"failed at x0: {exc}") from None
         stem = os.path.splitext(os.path.basename(pl.get("file", pl.get("module", "plant"))))[0]
+        names = {
+            "states": _names(pl, "states", x0.size, exact=True),
+            "inputs": _names(pl, "inputs", max(nu, need_inputs), exact=False),
+            "outputs": _names(pl, "outputs", max(y.size, 1), exact=True),
+        }
         try:
-            plant = Plant.from_functions(
-                fns[0], fns[1], states=x0.size, inputs=max(nu, need_inputs),
-                outputs=max(y.size, 1), params=params, x0=x0, name=pl.get("name", stem),
-            )  # fmt: skip
+            plant = Plant.from_functions(fns[0], fns[1], **names, params=params, x0=x0,
+                                         name=pl.get("name", stem))  # fmt: skip
         except ValueError as exc:
             raise field_error("plant", str(exc)) from None
         if "operating_point" in pl:
@@ -209,6 +212,23 @@ def _tf_plant(pl, x0) -> Plant:
         return Plant.from_lti(control.tf(num, den), x0=x0, name=pl.get("name", "tf"))
     except (ValueError, TypeError) as exc:
         raise field_error("plant", str(exc)) from None
+
+
+def _names(pl, key, n, *, exact):
+    """``plant.<key>``: a list of distinct names, as many as the plant has (``exact``) or at
+    least as many as it needs (inputs: the function may read fewer than the loop drives);
+    absent: the count ``n`` (names ``x0``, ``u0``, ``y0`` ...)."""
+    if key not in pl:
+        return n
+    v = pl[key]
+    if not isinstance(v, list) or not v or not all(isinstance(x, str) and x for x in v):
+        raise field_error(f"plant.{key}", f"must be a list of names (got {v!r})")
+    if len(set(v)) != len(v):
+        raise field_error(f"plant.{key}", f"names must be distinct (got {v!r})")
+    if (len(v) != n) if exact else (len(v) < n):
+        need = f"{n}" if exact else f"at least {n}"
+        raise field_error(f"plant.{key}", f"{len(v)} names for {need} {key} (got {v!r})")
+    return list(v)
 
 
 def _count_inputs(f, x0, p):

@@ -162,6 +162,16 @@ def config_tables() -> tuple:
                 ),
                 ConfigKey("params", "table of numbers", "the parameters p, in this order", None),
                 ConfigKey(
+                    "states",
+                    "list of names",
+                    "names of x, in order (plots, CSV)",
+                    Note("x0, x1, ..."),
+                ),  # fmt: skip
+                ConfigKey("inputs", "list of names", "names of u, in order", Note("u0, u1, ...")),
+                ConfigKey(
+                    "outputs", "list of names", "names of y, in order", Note("y0, y1, ...")
+                ),  # fmt: skip
+                ConfigKey(
                     "operating_point",
                     "table: x, u",
                     "the rest state (x, u) the loop is linearised at, at these parameters (f "
