@@ -151,4 +151,7 @@ def test_sin_squared_plus_cos_squared_is_one(x):
     s, c = np.empty(1), np.empty(1)
     V.sin_into(np.array([x]), s)
     V.cos_into(np.array([x]), c)
+    # near 1 the doubles are 2^-53 apart below and 2^-52 above: measured, at most 2 * 2^-53
+    # (the double above 1) over 6e6 seeded values on the three ranges; 4 * 2^-53 allows the
+    # next one
     assert abs(s[0] ** 2 + c[0] ** 2 - 1.0) <= 4 * 2.0**-53

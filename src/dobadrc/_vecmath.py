@@ -164,7 +164,7 @@ def cos_fast(x):
 
 @_inline
 def exp_fast(x):
-    """``exp(x)`` within 1.5 ulp for every double (inf, NaN and subnormal results included),
+    """``exp(x)`` within 1 ulp for every double (inf, NaN and subnormal results included),
     branch-free (no libm)."""
     xc = min(max(x, _EXP_LO), _EXP_HI)
     v = xc * _INV_LN2 + _ROUND

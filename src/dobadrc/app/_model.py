@@ -27,7 +27,7 @@ from .._toml import dumps
 from ..config._parser import scenario_from_config
 from ..simulation import simulate
 
-__all__ = ["MARGINS_ON", "AppModel", "ChannelAnalysis", "Evaluation", "loop_bode"]
+__all__ = ["MARGINS_ON", "AppModel", "ChannelAnalysis", "Evaluation"]
 
 #: Bode grid [rad/s]
 OMEGA = np.logspace(-2, 3, 300)
@@ -99,12 +99,12 @@ def _shown(m, beta_min, beta_max) -> dict:
             "beta_scale_max": beta_max}  # fmt: skip
 
 
-def loop_bode(L, crossover) -> dict:
+def _loop_bode(L, crossover) -> dict:
     """``{"mag_db", "phase_deg"}`` of the loop gain ``L`` on :data:`OMEGA` (see
     :attr:`ChannelAnalysis.loop`; ``crossover`` [rad/s] or ``None``)."""
-    with np.errstate(all="ignore"):
-        v = L(OMEGA)
-        mag = 20.0 * np.log10(np.abs(v))
+    v = L(OMEGA)
+    mag = _db(v)
+    with np.errstate(invalid="ignore"):
         phase = np.degrees(np.unwrap(np.angle(v)))
     if L.Ts is not None:
         above = OMEGA > np.pi / L.Ts
@@ -127,7 +127,7 @@ def _margins(channel, controller) -> tuple:
     L = loop_gain(controller, dc, channel.delay)
     m = loop_margins(L)
     iv = beta_interval(controller, dc, channel.delay)
-    return _shown(m, iv["beta_scale_min"], iv["beta_scale_max"]), loop_bode(L, m.crossover_rad_s)
+    return _shown(m, iv["beta_scale_min"], iv["beta_scale_max"]), _loop_bode(L, m.crossover_rad_s)
 
 
 def _plant_margins(scenario, name: str) -> tuple:
@@ -142,7 +142,7 @@ def _plant_margins(scenario, name: str) -> tuple:
     m = loop_margins(L)
     lo, hi = m.gain_margin_upper, m.gain_margin_lower
     shown = _shown(m, None if lo is None else 1.0 / lo, None if hi is None else 1.0 / hi)
-    return shown, loop_bode(L, m.crossover_rad_s)
+    return shown, _loop_bode(L, m.crossover_rad_s)
 
 
 #: what the page's margins are of: the loop on the plant (the default), or on the nominal

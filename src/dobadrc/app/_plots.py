@@ -63,7 +63,7 @@ class Plots:
                 panels.append(f)
             panels.append(self._loop_figure(name))
             rows += [panels[:3], panels[3:]]
-        self.figures = [f for row in rows for f in row if f is not None]
+        self.figures = [f for row in rows for f in row]
         self.layout = gridplot(rows, toolbar_location="right")
 
     def stale(self, flag: bool):

@@ -31,6 +31,7 @@ from ._status import STATUS_MAXSTEPS, STATUS_OK, STATUS_STEPSIZE, diverged_at
 __all__ = ["K_ROWS", "advance_dop853", "initial_step_dop853"]
 
 _jit = stable_njit(cache=True, error_model="numpy")
+_inline = stable_njit(cache=True, error_model="numpy", inline="always")
 
 _A, _B, _C, _E3, _E5, _D = T.A, T.B, T.C, T.E3, T.E5, T.D
 #: rows of the stage array ``K``: 16 stages (12, f at the new point, 3 for the dense output)
@@ -76,18 +77,27 @@ def initial_step_dop853(t, t_end, s, K, tmp, f, hf, v, tol):
     return min(100.0 * h0, h1, span), 1
 
 
-@_jit
-def _dense_coefficients(t, h, t_left, s, snew, K, tmp, f, hf, v):
-    """The three extra stages of the step ``[t, t + h]`` and the interpolant's rows
-    ``K[16:23]`` (scipy's ``Dop853DenseOutput.F``)."""
+@_inline
+def _stages(first, stop, t, h, t_left, s, K, tmp, f, hf, v):
+    """Stages ``first .. stop - 1`` of the step ``[t, t + h]`` into ``K`` (``tmp``: the
+    stage state; a stage at ``t_end`` sees its left limit ``t_left``), summed in scipy's
+    order: ``s + (sum_j a_ij K_j) h``."""
     ns = s.size
-    for st in range(_NS + 1, _NX):
+    for st in range(first, stop):
         for i in range(ns):
             acc = 0.0
             for j in range(st):
                 acc += K[j, i] * _A[st, j]
             tmp[i] = s[i] + acc * h
         loop_rhs(min(t + _C[st] * h, t_left), tmp, K[st], f, hf, v)
+
+
+@_jit
+def _dense_coefficients(t, h, t_left, s, snew, K, tmp, f, hf, v):
+    """The three extra stages of the step ``[t, t + h]`` and the interpolant's rows
+    ``K[16:23]`` (scipy's ``Dop853DenseOutput.F``)."""
+    ns = s.size
+    _stages(_NS + 1, _NX, t, h, t_left, s, K, tmp, f, hf, v)
     for i in range(ns):
         dy = snew[i] - s[i]
         K[_F0, i] = dy
@@ -128,13 +138,7 @@ def advance_dop853(t, t_end, h, s, K, tmp, snew, t_out, out, k_out, f, hf, v, to
             last = True
         else:
             h = (t + h) - t  # the step as taken: t_new - t (scipy's), not the proposal
-        for st in range(1, _NS):
-            for i in range(ns):
-                acc = 0.0
-                for j in range(st):
-                    acc += K[j, i] * _A[st, j]
-                tmp[i] = s[i] + acc * h
-            loop_rhs(min(t + _C[st] * h, t_left), tmp, K[st], f, hf, v)
+        _stages(1, _NS, t, h, t_left, s, K, tmp, f, hf, v)
         for i in range(ns):
             acc = 0.0
             for j in range(_NS):
