@@ -6,6 +6,7 @@ import json
 import pytest
 
 from dobadrc.cli import main
+from dobadrc.simulation import SPEC_NAMES
 
 
 def test_grid_sweep_files(tmp_path, capsys):
@@ -31,8 +32,17 @@ def test_grid_sweep_files(tmp_path, capsys):
     rows = list(csv.DictReader((out / "sweep.csv").open()))
     assert len(rows) == 6
     assert {"scheme", "beta_scale", "m2", "ISE_y1", "ISE_y2", "stable"} <= set(rows[0])
+    specs = {f"{s}_{c}" for s in SPEC_NAMES for c in ("y1", "y2")}
+    assert specs <= set(rows[0]) and all(r["overshoot_y1"] for r in rows)
     s = json.loads((out / "summary.json").read_text())
     assert s["runs"] == 6 and s["per_scheme"]["dob_adrc"]["runs"] == 6
+    lean = tmp_path / "lean"
+    argv = ["sweep", "--scheme", "dob_adrc", "--beta-scales", "0.5:1.5:3", "--param",
+            "m2=45:55:2", "--no-specs", "--out"]  # fmt: skip
+    assert main([*argv, str(lean)]) == 0
+    lean_rows = list(csv.DictReader((lean / "sweep.csv").open()))
+    assert not specs & set(lean_rows[0])
+    assert [r["ISE_y1"] for r in lean_rows] == [r["ISE_y1"] for r in rows]
 
 
 def test_monte_carlo(tmp_path):

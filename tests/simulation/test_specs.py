@@ -76,3 +76,37 @@ def test_no_move_no_step_specs():
     # an output that never enters the band has no settling time
     s = response_specs(t, 0.5 * t, np.ones_like(t), u=t)
     assert s["settling_time_s"] is None and s["overshoot"] == 0.0
+
+
+def test_sweep_rows_carry_the_specs_of_the_same_run_alone():
+    """Identity between two forms of one run: the batch kernel's row and ``simulate`` of the
+    same point (whose specs the step_info test above checks); a run that leaves its bounds
+    has none (a partial response has no settling time), and ``specs=False`` drops them."""
+    import dataclasses
+
+    from dobadrc.simulation import SPEC_NAMES
+    from dobadrc.studies import grid_points, run_sweep
+    from dobadrc.studies._sweep import point_scenario
+
+    plant = dataclasses.replace(chain(2, beta=1.0), bounds=np.array([5.0, 1e3]))
+    ch = Channel(output=0, input=0, order=2, scheme="dob_adrc", beta=1.0, tuning=TUNING,
+                 reference=ConstantReference(1.0), name="y")  # fmt: skip
+    sc = Scenario(plant, [ch], [], t_final=8.0,
+                  solver=SolverSettings(rtol=1e-10, atol=1e-12, output_dt=DT))  # fmt: skip
+    pts = grid_points(["dob_adrc"], np.array([0.7, 1.0]), {"beta": np.array([-1.0, 1.0])},
+                      plant=plant)  # fmt: skip
+    rows = run_sweep(sc, pts, progress=False)
+    assert [r["status"] == "completed" for r in rows] == [False, False, True, True]
+    for p, row in zip(pts, rows, strict=True):
+        alone = simulate(point_scenario(sc, p))
+        want = alone.metrics()["y"] if alone.completed else dict.fromkeys(SPEC_NAMES)
+        for spec in SPEC_NAMES:
+            assert row[f"{spec}_y"] == want[spec], (p, spec)
+        assert row["tracked"] == alone.tracked
+    done = rows[-1]
+    assert done["peak_input_y"] == np.max(np.abs(simulate(point_scenario(sc, pts[-1]))
+                                                 .signals()["y.input"]))  # fmt: skip
+    assert done["overshoot_y"] > 0.05 and done["settling_time_s_y"] > 0
+    lean = run_sweep(sc, pts[-1:], progress=False, specs=False)[0]
+    assert not any(k.endswith("_y") and not k.startswith("ISE") for k in lean)
+    assert lean["ISE_y"] == done["ISE_y"]

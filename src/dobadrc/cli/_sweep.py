@@ -47,6 +47,12 @@ def add_sweep(sub):
     p.add_argument("--config", help="crane scenario TOML, or a generic config with [plant]")
     p.add_argument("--disturbance", choices=("force", "voltage", "none"), help="crane only")
     p.add_argument("--out", default="sweep_out", help="output folder (sweep.csv, summary.json)")
+    p.add_argument(
+        "--no-specs",
+        action="store_true",
+        help="leave out the response-specification columns (overshoot_<channel>, "
+        "rise_time_s_<channel>, ...): every run is then recorded only over its last 10 %%",
+    )
     g = p.add_argument_group("result store and scale-out")
     g.add_argument(
         "--store",
@@ -224,6 +230,7 @@ def _run_sweep(args):
             store=store,
             executor=executor,
             chunk=args.chunk or (256 if args.dask and args.engine == "fast" else None),
+            specs=not args.no_specs,
         )
         if generic:
             rows = run_sweep(scenario, pts, **common)

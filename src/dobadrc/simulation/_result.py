@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._metrics import tracking_metrics
-from ._specs import response_specs
+from ._specs import SPEC_NAMES, response_specs
 
 __all__ = ["SimulationResult"]
 
@@ -130,6 +130,22 @@ class SimulationResult:
                                         u=sig[f"{name}.input"]))  # fmt: skip
             d.update(self.tracking()[name])
             out[name] = d
+        return out
+
+    def specs(self) -> dict:
+        """Per channel the response specifications :data:`~dobadrc.simulation.SPEC_NAMES`
+        (:func:`~dobadrc.simulation.response_specs`) from the recorded samples, read off the
+        loop's outputs, references and applied inputs only (what a sweep row carries);
+        every value ``None`` for a run that did not complete (a partial response has no
+        settling time) or was not recorded."""
+        none = dict.fromkeys(SPEC_NAMES)
+        if not self.completed or self.states is None or self.t.size < 2:
+            return {name: dict(none) for name in self.channel_names}
+        U, Y, _, _, R, _ = self._walk(self.t, self.states)
+        out = {}
+        for c, (name, ch) in enumerate(zip(self.channel_names, self.scenario.channels,
+                                           strict=True)):  # fmt: skip
+            out[name] = response_specs(self.t, Y[:, ch.output], R[:, c], u=U[:, ch.input])
         return out
 
     def summary(self) -> dict:

@@ -15,6 +15,8 @@ normalised response ``(y - y(0)) / delta``, sample by sample as it does:
   (step_info measures from 0, where its step is); 0 if the output is inside the band by
   then, ``None`` if it never settles;
 * ``steady_state_error``: ``y(T) - r(T)`` (output units);
+* ``peak_input``: ``max |u|`` of the channel's applied input over the recorded samples (input
+  units);
 * ``input_total_variation``: the sum of ``|u(t_k+1) - u(t_k)|`` of the channel's applied
   input over the recorded samples (input units; finer recording can only raise it).
 """
@@ -25,12 +27,22 @@ import math
 
 import numpy as np
 
-__all__ = ["RISE_LIMITS", "SETTLING_BAND", "response_specs"]
+__all__ = ["RISE_LIMITS", "SETTLING_BAND", "SPEC_NAMES", "response_specs"]
 
 #: rise-time limits (fractions of the move), as ``control.step_info``'s default
 RISE_LIMITS = (0.1, 0.9)
 #: settling band (fraction of the move), as ``control.step_info``'s default
 SETTLING_BAND = 0.02
+#: the specifications of :func:`response_specs`, in the order sweep rows carry them (as
+#: ``<spec>_<channel>`` columns)
+SPEC_NAMES = (
+    "overshoot",
+    "rise_time_s",
+    "settling_time_s",
+    "steady_state_error",
+    "peak_input",
+    "input_total_variation",
+)
 
 
 def _first(mask, t):
@@ -39,8 +51,9 @@ def _first(mask, t):
 
 
 def response_specs(t, y, r, *, u) -> dict:
-    """``overshoot``, ``rise_time_s``, ``settling_time_s``, ``steady_state_error`` and
-    ``input_total_variation`` of one channel (see the module docstring for the definitions).
+    """``overshoot``, ``rise_time_s``, ``settling_time_s``, ``steady_state_error``,
+    ``peak_input`` and ``input_total_variation`` of one channel (see the module docstring
+    for the definitions).
 
     Parameters
     ----------
@@ -66,6 +79,7 @@ def response_specs(t, y, r, *, u) -> dict:
         "rise_time_s": None,
         "settling_time_s": None,
         "steady_state_error": float(y[-1] - r[-1]),
+        "peak_input": float(np.max(np.abs(u))),
         "input_total_variation": float(np.sum(np.abs(np.diff(u)))),
     }
     r_end, y0 = r[-1], y[0]

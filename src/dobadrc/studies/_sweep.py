@@ -20,6 +20,7 @@ from .._files import check_target, temp_prefix
 from ..loop._arrays import build
 from ..loop._budget import check_sweep
 from ..simulation._engines import ENGINES, run_batch, simulate
+from ..simulation._specs import SPEC_NAMES
 from ._points import SweepPoint
 
 __all__ = ["InProcess", "SweepJob", "default_chunk", "point_scenario", "run_sweep"]
@@ -59,7 +60,7 @@ class Progress:
             sys.stderr.flush()
 
 
-def _row(point: SweepPoint, res, param_names, extra) -> dict:
+def _row(point: SweepPoint, res, param_names, extra, specs) -> dict:
     row = {"scheme": point.scheme or "", "beta_scale": point.beta_scale}
     for nm in param_names:
         row[nm] = point.params.get(nm, float("nan"))
@@ -69,6 +70,10 @@ def _row(point: SweepPoint, res, param_names, extra) -> dict:
         row[f"ISE_{name}"] = res.ISE(name)
     row.update(tracked=res.tracked, stable=res.stable, status=res.status, t_end=res.t_end)
     row["spectral_abscissa"] = res.spectral_abscissa
+    if specs:
+        for name, d in res.specs().items():
+            for spec in SPEC_NAMES:
+                row[f"{spec}_{name}"] = d[spec]
     if extra is not None:
         row.update(extra(res))
     return row
@@ -98,7 +103,10 @@ class SweepJob:
 
     ``engine`` is the effective one (``"reference"`` where the plant is not compiled);
     ``threads`` only sets the fast engine's parallelism (``None``: all cores) and is not part
-    of any run's definition.
+    of any run's definition.  ``specs``: the rows carry the response specifications
+    (``<spec>_<channel>``, :data:`~dobadrc.simulation.SPEC_NAMES`), read off each run's
+    recorded samples (about 10 % more time per run on the crane); ``False`` records only the
+    tail the ``tracked`` verdict needs.
     """
 
     scenario: object
@@ -109,6 +117,7 @@ class SweepJob:
     extra: object = None
     columns_extra: tuple = ()
     threads: int | None = None
+    specs: bool = True
 
     def __post_init__(self):
         taken = set(self.columns(True)) - set(self.param_names)
@@ -125,7 +134,10 @@ class SweepJob:
         cols = list(BASE_COLUMNS) + list(self.param_names)
         if with_sample:
             cols.append("sample")
-        cols += [f"ISE_{n}" for n in self.scenario.channel_names] + list(RESULT_COLUMNS)
+        names = self.scenario.channel_names
+        cols += [f"ISE_{n}" for n in names] + list(RESULT_COLUMNS)
+        if self.specs:
+            cols += [f"{spec}_{n}" for n in names for spec in SPEC_NAMES]
         return cols + list(self.columns_extra)
 
     def run(self, points) -> list[dict]:
@@ -136,21 +148,21 @@ class SweepJob:
 
             threads = self.threads or numba.config.NUMBA_NUM_THREADS
             numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
-            results = _fast_batch(self.scenario, points, self.rtol, self.atol)
+            results = _fast_batch(self.scenario, points, self.rtol, self.atol, self.specs)
             _name_plant_error(self.scenario, points, results, self.rtol, self.atol)
         else:
             results = [
                 simulate(
                     point_scenario(self.scenario, p),
                     "reference",
-                    False,
+                    self.specs,
                     rtol=self.rtol,
                     atol=self.atol,
                 )
                 for p in points
             ]
         pairs = zip(points, results, strict=True)
-        return [_row(p, r, self.param_names, self.extra) for p, r in pairs]
+        return [_row(p, r, self.param_names, self.extra, self.specs) for p, r in pairs]
 
 
 class InProcess:
@@ -188,6 +200,7 @@ def run_sweep(
     columns_extra=(),
     store=None,
     executor=None,
+    specs: bool = True,
 ) -> list[dict]:
     """Run every point; returns one row (dict) per point, in order.
 
@@ -216,12 +229,18 @@ def run_sweep(
     executor : optional
         Where chunks run: :class:`InProcess` (default) or :class:`dobadrc.store.DaskExecutor`;
         anything with ``map(job, chunks)`` yielding ``(index, rows)`` as chunks finish.
+    specs : bool
+        Rows carry every channel's response specifications (``<spec>_<channel>``,
+        :data:`~dobadrc.simulation.SPEC_NAMES`; empty for a run that did not complete),
+        which needs every run recorded; ``False`` skips them (about 10 % faster on the
+        crane).
 
     Returns
     -------
     list of dict
         Columns: scheme, beta_scale, the swept parameters, [sample], ``ISE_<channel>`` per
-        channel, stable, status, t_end, spectral_abscissa, then ``columns_extra``.
+        channel, stable, status, t_end, spectral_abscissa, tracked, [``<spec>_<channel>``
+        per channel and spec], then ``columns_extra``.
     """
     if engine not in ENGINES:
         raise ValueError(f"engine must be one of {', '.join(ENGINES)} (got {engine!r})")
@@ -238,6 +257,7 @@ def run_sweep(
         extra,
         tuple(columns_extra),
         workers,
+        bool(specs),
     )
     columns = job.columns(any(p.sample >= 0 for p in points))
     rows: list = [None] * len(points)
@@ -300,12 +320,13 @@ def _name_plant_error(scenario, points, results, rtol, atol) -> None:
             return  # replayed once, and the plant raised nothing: no more replays
 
 
-def _fast_batch(scenario, points, rtol, atol):
-    """Integrate a list of points in parallel kernel calls (one per scheme)."""
+def _fast_batch(scenario, points, rtol, atol, record):
+    """Integrate a list of points in parallel kernel calls (one per scheme); ``record``: keep
+    every output sample (for the response specifications), not only the tail."""
     out = [None] * len(points)
     for scheme in dict.fromkeys(p.scheme for p in points):
         idx = [i for i, p in enumerate(points) if p.scheme == scheme]
         setups = [build(point_scenario(scenario, points[i])) for i in idx]
-        for i, r in zip(idx, run_batch(setups, False, rtol, atol=atol), strict=True):
+        for i, r in zip(idx, run_batch(setups, record, rtol, atol=atol), strict=True):
             out[i] = r
     return out
