@@ -169,7 +169,8 @@ def test_the_largest_package_holds_under_12_percent_of_the_source():
 
 
 #: the public modules that are not packages: namespaces of the flat API (scipy keeps a few too)
-PUBLIC_MODULES = {"dobadrc.disturbances", "dobadrc.references", "dobadrc.results"}
+PUBLIC_MODULES = {"dobadrc.disturbances", "dobadrc.noise", "dobadrc.references",
+                  "dobadrc.results"}  # fmt: skip
 
 
 def test_implementation_modules_are_private():
@@ -208,6 +209,7 @@ def _public_functions():
 POSITIONAL_BY_CONTRACT = {
     "dobadrc.Plant.f", "dobadrc.Plant.h", "dobadrc.design.discrete.sample_bounds",
     "dobadrc.design.discrete.sample_step", "dobadrc.disturbances.disturbance_value",
+    "dobadrc.noise.measured",
     "dobadrc.plants.crane.crane_accelerations",
     "dobadrc.plants.crane.motor_forces", "dobadrc.plants.crane.state_derivative",
     "dobadrc.references.reference_value",

@@ -46,6 +46,7 @@ _WHERE = {
     "plant_loop_margins": ".analysis._plant_loops",
     "LESOTuning": ".design",
     "load_config": ".config",
+    "MeasurementNoise": ".noise",
     "monte_carlo_points": ".studies",
     "pendulum": ".plants",
     "PID": ".design",

@@ -21,6 +21,7 @@ Contract (names kept, more may be added)::
     tracking_band = 0.01           # the tracked verdict's band (default: 2 % of |r(T) - y(0)|)
     [channel.reference]
     kind = "bezier"                # initial, final, t0, tf, r | "constant": value
+    [channel.noise]                # std, bandwidth_hz (continuous), quantization (sampled), seed
     [[disturbance]]
     input = 0; kind = "step"       # step: amplitude, time | sine: amplitude, omega, phase, start
                                    # spec: amplitude, step, step_time
@@ -45,6 +46,7 @@ from .._files import protect
 from .._toml import read_toml
 from ..disturbances import SineDisturbance, SpecWaveform, StepDisturbance
 from ..loop._scenario import Channel, Scenario, SolverSettings
+from ..noise import MeasurementNoise
 from ..plants import Plant
 from ..references import ConstantReference, RestToRest
 from ._fields import as_index, as_kind, as_number, as_table, check_unknown, field_error
@@ -75,6 +77,21 @@ def _reference(d, field):
             as_number(d.get("value", ConstantReference().value), f"{field}.value")
         )
     raise field_error(f"{field}.kind", f"must be bezier or constant (got {kind!r})")
+
+
+def _noise(d, field):
+    d = as_table(d, field)
+    check_unknown(d, table("noise").names(), field)
+    kw = {}
+    for key in ("std", "bandwidth_hz", "quantization"):
+        if key in d:
+            kw[key] = as_number(d[key], f"{field}.{key}")
+    if "seed" in d:
+        kw["seed"] = as_index(d["seed"], f"{field}.seed")
+    try:
+        return MeasurementNoise(**kw)
+    except ValueError as exc:
+        raise field_error(field, str(exc).removeprefix("noise ")) from None
 
 
 def _channel(d, k):
@@ -108,6 +125,8 @@ def _channel(d, k):
         )
     if "reference" in d:
         kw["reference"] = _reference(d["reference"], f"{f}.reference")
+    if "noise" in d:
+        kw["noise"] = _noise(d["noise"], f"{f}.noise")
     for key in ("scheme", "eps_on", "discretization", "observer_input", "name"):
         if key in d:
             if not isinstance(d[key], str):

@@ -5,6 +5,7 @@ the result anywhere is the same run (``dobadrc run`` writes it as ``DIR/config.t
 
 from __future__ import annotations
 
+import dataclasses
 import os
 
 from .._toml import read_toml
@@ -14,7 +15,11 @@ __all__ = ["resolved_config"]
 
 
 def _plain(value):
-    """A TOML-writable form of a channel's or solver's value (tuples as lists)."""
+    """A TOML-writable form of a channel's or solver's value (tuples as lists, a table such as
+    the noise as its fields that are set)."""
+    if dataclasses.is_dataclass(value):
+        fields = ((f.name, getattr(value, f.name)) for f in dataclasses.fields(value))
+        return {k: _plain(v) for k, v in fields if v is not None}
     if isinstance(value, tuple):
         return [_plain(v) for v in value]
     if hasattr(value, "item"):  # a numpy scalar

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 from ..disturbances import SineDisturbance, SpecWaveform, StepDisturbance
 from ..loop._scenario import Channel, SolverSettings
+from ..noise import MeasurementNoise
 from ..references import ConstantReference, RestToRest
 
 __all__ = ["REQUIRED", "ConfigKey", "ConfigTable", "Note", "config_tables", "table"]
@@ -94,6 +95,25 @@ _SOLVER = (
     ("method", "string", "the fast engine's integrator: dopri5 (Dormand-Prince 5(4)) or dop853"),
 )
 
+
+#: the sampled-data keys of a channel (defaults: the Channel fields)
+_SAMPLED = (
+    ("sample_time", "number > 0", "sampled-data controller [s] (absent: continuous)"),
+    ("discretization", "string", "zoh | tustin | euler | direct"),
+    ("limit", "number or [lo, hi]",
+     "magnitude limit on the total input (L: [-L, L]; [lo, hi], inf: a free side)"),
+    ("rate_limit", "number > 0", "slew-rate limit [input units/s]"),
+    ("delay", "bool", "one sample of computational delay"),
+    ("observer_input", "string", "applied | command: what the observers read"),
+)  # fmt: skip
+
+#: the keys of ``[channel.noise]`` (defaults: the MeasurementNoise fields)
+_NOISE = (
+    ("std", "number >= 0", "standard deviation [output units] (per sample when sampled)"),
+    ("bandwidth_hz", "number > 0", "continuous channels (required there): the bandwidth [Hz]"),
+    ("quantization", "number >= 0", "sampled channels: quantiser step [output units]"),
+    ("seed", "integer >= 0", "seed of the draws (with the channel's index)"),
+)
 
 _KIND = "selects this table's variant"
 
@@ -274,39 +294,8 @@ def config_tables() -> tuple:
                     _field(ch, "beta_scale"),
                 ),
                 ConfigKey("reference", "table", "r(t) (below)", Note("constant 0")),
-                ConfigKey(
-                    "sample_time",
-                    "number > 0",
-                    "sampled-data controller [s] (absent: continuous)",
-                    _field(ch, "sample_time"),
-                ),
-                ConfigKey(
-                    "discretization",
-                    "string",
-                    "zoh | tustin | euler | direct",
-                    _field(ch, "discretization"),
-                ),
-                ConfigKey(
-                    "limit",
-                    "number or [lo, hi]",
-                    "magnitude limit on the total input (L: [-L, L]; [lo, hi], inf: a free side)",
-                    _field(ch, "limit"),
-                ),
-                ConfigKey(
-                    "rate_limit",
-                    "number > 0",
-                    "slew-rate limit [input units/s]",
-                    _field(ch, "rate_limit"),
-                ),
-                ConfigKey(
-                    "delay", "bool", "one sample of computational delay", _field(ch, "delay")
-                ),
-                ConfigKey(
-                    "observer_input",
-                    "string",
-                    "applied | command: what the observers read",
-                    _field(ch, "observer_input"),
-                ),
+                ConfigKey("noise", "table", "sensor noise and quantisation (below)", None),
+                *(ConfigKey(name, kind, doc, _field(ch, name)) for name, kind, doc in _SAMPLED),
                 ConfigKey(
                     "tracking_band",
                     "number > 0",
@@ -338,6 +327,13 @@ def config_tables() -> tuple:
                 ConfigKey("kind", "string", _KIND, REQUIRED),
                 ConfigKey("value", "number", "the set point", _arg(ConstantReference, "value")),
             ),
+        ),
+        ConfigTable(
+            "noise",
+            "[channel.noise]",
+            "Seeded sensor noise and quantisation on the measurement the controller reads "
+            "(the ISE and the verdicts stay on the true error).",
+            tuple(ConfigKey(n, k, doc, _field(MeasurementNoise, n)) for n, k, doc in _NOISE),
         ),
         _disturbance(
             "step",

@@ -34,7 +34,8 @@ __all__ = ["Batch", "Run", "RunSetup", "Shared", "build", "compressed_rows", "st
 Shared = namedtuple(
     "Shared",
     "ch_out ch_in ch_order ref_kind ref_par ref_c0 ref_n0 ref_cn ref_nn ref_tab "
-    "d_kind d_in d_par d_tab tables bounds nx nu ny sampled Ts lim_lo lim_hi rate delay obs_cmd",
+    "d_kind d_in d_par d_tab tables bounds nx nu ny sampled Ts lim_lo lim_hi rate delay obs_cmd "
+    "n_kind n_par n_tab",
 )
 Run = namedtuple("Run", "p x0 off ns cA cBe cBu cC cD ff dPhi dGam dC dD aN aJ aV")
 Batch = Run  # same fields, each with a leading batch axis
@@ -105,6 +106,16 @@ def _shared(sc) -> tuple[Shared, list]:
             tables.append(table)
             off += table.size
         breaks.update(d.breaks())
+    n_kind = np.zeros(nch, np.int64)  # measurement noise (dobadrc.noise): kind, (dt, q), table
+    n_par = np.zeros((nch, 2))
+    n_tab = np.zeros((nch, 2), np.int64)
+    for c, ch in enumerate(chans):
+        if ch.noise is not None:
+            n_kind[c], n_par[c, 0], n_par[c, 1], table = ch.noise.rows(c, ch.sample_time, T)
+            if table.size:
+                n_tab[c] = (off, table.size)
+                tables.append(table)
+                off += table.size
     lims = np.array([ch.limits for ch in chans], dtype=float).reshape(nch, 2)
     Ts = sc.sample_time
     sh = Shared(
@@ -134,6 +145,9 @@ def _shared(sc) -> tuple[Shared, list]:
         np.array([ch.rate_limit or np.inf for ch in chans], dtype=float),
         np.array([1 if ch.delay else 0 for ch in chans], np.int64),
         np.array([1 if ch.observer_input == "command" else 0 for ch in chans], np.int64),
+        n_kind,
+        n_par,
+        n_tab,
     )
     return sh, sorted(b for b in breaks if 0.0 <= b <= T)
 

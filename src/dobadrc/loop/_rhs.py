@@ -13,10 +13,11 @@ One evaluation at ``(t, s)``::
 
     y = h(t, x, 0, p)
     per channel c:  r, r^(n) = reference_c(t);  e_c = y[out_c] - r
-                    u_c = C_c x_c + D_c e_c  (continuous)   or the held sample (sampled)
+                    m_c = measured y[out_c] - r  (= e_c without noise, dobadrc.noise)
+                    u_c = C_c x_c + D_c m_c  (continuous)   or the held sample (sampled)
                     u[in_c] += ff_c r^(n) + u_c
     per disturbance: u[in_d] += d(t)
-    dx = f(t, x, u, p);  x_c' = A_c x_c + b_e e_c + b_u u_c;  ISE_c' = e_c^2
+    dx = f(t, x, u, p);  x_c' = A_c x_c + b_e m_c + b_u u_c;  ISE_c' = e_c^2
 
 ``A_c x_c`` runs over the nonzero entries only (:func:`~dobadrc.loop._arrays.compressed_rows`).
 """
@@ -29,6 +30,7 @@ import numpy as np
 
 from .._numba import stable_njit
 from ..disturbances import DIST_SPEC, disturbance_value, spec_waveform
+from ..noise import NOISE_NONE, measured
 from ..plants._base import as_pointer
 from ..references import reference_value
 
@@ -52,17 +54,19 @@ _inline = stable_njit(cache=True, error_model="numpy", inline="always")
 _ref = _inline(reference_value)
 _dist = _inline(disturbance_value)
 _spec = _inline(spec_waveform)
+_measured = _inline(measured)
 
-#: per-integration scratch: inputs, outputs, errors, controller commands, held inputs, and
-#: the discrete controllers' next states and pending commands (sampled mode)
-Work = namedtuple("Work", "u y e v held xnext pending")
+#: per-integration scratch: inputs, outputs, errors, controller commands, held inputs, the
+#: discrete controllers' next states and pending commands (sampled mode), and the errors of
+#: the measurements the controllers read (noise, continuous mode)
+Work = namedtuple("Work", "u y e v held xnext pending em")
 
 #: what the right-hand side reads, as pointers (compiled) or flat views (Python)
 View = namedtuple(
     "View",
     "nch nd nu sampled m ncol ch_out ch_in ch_order ref_kind ref_par ref_c0 ref_n0 ref_cn "
     "ref_nn ref_tab d_kind d_in d_par d_tab tables p off ff aN aJ aV cBe cBu cC cD u y e v held "
-    "nx bounds spec",
+    "nx bounds spec n_kind n_par n_tab noisy em",
 )
 
 
@@ -77,6 +81,7 @@ def make_work(sh, ns):
         np.zeros(nch),
         np.zeros(nch),
         np.zeros(ns),
+        np.zeros(nch),
         np.zeros(nch),
     )
 
@@ -93,20 +98,30 @@ def _make_view(sh, run, w):
         as_pointer(run.aJ), as_pointer(run.aV),
         as_pointer(run.cBe), as_pointer(run.cBu), as_pointer(run.cC), as_pointer(run.cD),
         as_pointer(w.u), as_pointer(w.y), as_pointer(w.e), as_pointer(w.v), as_pointer(w.held),
-        sh.bounds.size, as_pointer(sh.bounds), _any_spec(sh.d_kind),
+        sh.bounds.size, as_pointer(sh.bounds), _any_of(sh.d_kind, DIST_SPEC),
+        as_pointer(sh.n_kind), as_pointer(sh.n_par), as_pointer(sh.n_tab),
+        _any_but(sh.n_kind, NOISE_NONE), as_pointer(w.em),
     )  # fmt: skip
 
 
-def _any_spec(kinds):
+def _any_of(kinds, kind):
     for k in range(kinds.size):
-        if kinds[k] == DIST_SPEC:
+        if kinds[k] == kind:
+            return 1
+    return 0
+
+
+def _any_but(kinds, kind):
+    for k in range(kinds.size):
+        if kinds[k] != kind:
             return 1
     return 0
 
 
 #: the view of ``(shared, run, work)``: pointers in compiled code (the arrays must outlive
 #: it: they do, as arguments of the integrating function), flat views in Python
-_any_spec = _inline(_any_spec)
+_any_of = _inline(_any_of)
+_any_but = _inline(_any_but)
 make_view = _inline(_make_view)
 make_view_py = _make_view
 
@@ -120,7 +135,7 @@ def reference_at(t, v, c):
     )  # fmt: skip
 
 
-def _make_loop_rhs(ref, dist, spec):
+def _make_loop_rhs(ref, dist, spec, meas):
     def loop_rhs(t, s, ds, f, h, v):
         """Closed-loop right-hand side: writes ``ds = d s / dt`` and, as it goes, the loop's
         signals into the work arrays (inputs ``u``, outputs ``y``, errors ``e``, commands
@@ -135,12 +150,17 @@ def _make_loop_rhs(ref, dist, spec):
                 t, c, v.ref_kind[c], v.ref_par, v.ref_c0, v.ref_n0[c], v.ref_cn, v.ref_nn[c],
                 v.ncol, v.ch_order[c], v.tables, v.ref_tab[2 * c], v.ref_tab[2 * c + 1],
             )  # fmt: skip
-            e = v.y[v.ch_out[c]] - r
+            yc = v.y[v.ch_out[c]]
+            e = yc - r
             v.e[c] = e
             if v.sampled != 0:  # zero-order hold: the total input is fixed over the sample
                 v.u[v.ch_in[c]] += v.held[c]
                 v.v[c] = v.held[c] - v.ff[c] * rn
             else:
+                if v.noisy != 0 and v.n_kind[c] != NOISE_NONE:  # what the controller reads
+                    e = meas(yc, t, 0, v.n_kind[c], v.n_par[2 * c], v.n_par[2 * c + 1],
+                             v.tables, v.n_tab[2 * c], v.n_tab[2 * c + 1]) - r  # fmt: skip
+                v.em[c] = e
                 o = v.off[c]
                 uc = v.cD[c] * e
                 for i in range(v.off[c + 1] - o):
@@ -160,7 +180,7 @@ def _make_loop_rhs(ref, dist, spec):
                 for i in range(n):
                     ds[o + i] = 0.0
             else:
-                e, uc = v.e[c], v.v[c]
+                e, uc = v.em[c], v.v[c]
                 for i in range(n):  # the row's nonzero entries only (arrays.compressed_rows)
                     r = c * m + i
                     acc = v.cBe[r] * e + v.cBu[r] * uc
@@ -174,8 +194,8 @@ def _make_loop_rhs(ref, dist, spec):
 
 #: compiled form (plant as C callbacks) and the same source in Python (reference engine for
 #: plants that do not compile)
-loop_rhs = _jit(_make_loop_rhs(_ref, _dist, _spec))
-loop_rhs_py = _make_loop_rhs(reference_value, disturbance_value, spec_waveform)
+loop_rhs = _jit(_make_loop_rhs(_ref, _dist, _spec, _measured))
+loop_rhs_py = _make_loop_rhs(reference_value, disturbance_value, spec_waveform, measured)
 
 
 @_jit

@@ -30,6 +30,7 @@ from ..design import (
     design_from_paper,
     make_controller,
 )
+from ..noise import MeasurementNoise
 from ..references import ConstantReference, FunctionReference, RestToRest
 
 __all__ = ["Channel", "Scenario", "SolverSettings"]
@@ -128,6 +129,9 @@ class Channel:
         tracking_band`` at every output sample of the last 10 % of the run
         (:mod:`dobadrc.simulation._tracking`; default: 2 % of the distance between the
         initial output and the final reference, or 0.02 where they coincide).
+    noise : MeasurementNoise, optional
+        Sensor noise and quantisation on the measured output the controller reads
+        (:mod:`dobadrc.noise`); the true error still makes the ISE and the verdicts.
     """
 
     output: int = 0
@@ -149,6 +153,7 @@ class Channel:
     observer_input: str = "applied"
     name: str | None = None
     tracking_band: float | None = None
+    noise: MeasurementNoise | None = None
 
     def __post_init__(self):
         for k in ("output", "input"):
@@ -231,6 +236,10 @@ class Channel:
             raise ValueError("channel limit/rate_limit act on sampled-data controllers only")
         if self.sample_time is None and self.delay:
             raise ValueError("channel delay acts on sampled-data controllers only")
+        if self.noise is not None:
+            if not isinstance(self.noise, MeasurementNoise):
+                raise ValueError(f"channel noise must be a MeasurementNoise (got {self.noise!r})")
+            self.noise.check(self.sample_time)
 
     @property
     def limits(self) -> tuple:

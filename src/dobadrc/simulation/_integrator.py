@@ -26,6 +26,7 @@ from .._numba import stable_njit
 from ..design.discrete._sample_step import sample_bounds, sample_step
 from ..loop._arrays import Run
 from ..loop._rhs import loop_rhs, make_view, make_work, reference_at
+from ..noise import NOISE_NONE, measured
 from ..plants._base import as_pointer
 from ._dop853 import K_ROWS, advance_dop853, initial_step_dop853
 from ._status import (
@@ -58,6 +59,7 @@ _jit = stable_njit(cache=True, error_model="numpy")
 METHOD_DOPRI5, METHOD_DOP853 = 0.0, 1.0
 _step = stable_njit(cache=True, error_model="numpy", inline="always")(sample_step)
 _bounds = stable_njit(cache=True, error_model="numpy", inline="always")(sample_bounds)
+_measured = stable_njit(cache=True, error_model="numpy", inline="always")(measured)
 
 _C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0])
 _A = np.array(
@@ -225,14 +227,19 @@ def _record_start(t, s, t_out, out, k_out):
 
 @_jit
 def sample_controllers(tk, s, f, hf, sh, run, w, v, E_prev, k, holds):
-    """The controllers' action at sample ``tk``: read ``e_k``, step every channel (limits,
-    rate, delay, algebraic loop), hold the total inputs, keep the next states in ``w``."""
+    """The controllers' action at sample ``k`` (time ``tk``): read the measured ``e_k``
+    (noise and quantiser of :mod:`dobadrc.noise`), step every channel (limits, rate, delay,
+    algebraic loop), hold the total inputs, keep the next states in ``w``."""
     for i in range(sh.nu):
         w.u[i] = 0.0
     hf(tk, as_pointer(s), as_pointer(w.u), as_pointer(run.p), as_pointer(w.y))
     for c in range(sh.ch_out.size):
         r, rn = reference_at(tk, v, c)
-        e = w.y[sh.ch_out[c]] - r
+        ym = w.y[sh.ch_out[c]]
+        if sh.n_kind[c] != NOISE_NONE:
+            ym = _measured(ym, tk, k, sh.n_kind[c], sh.n_par[c, 0], sh.n_par[c, 1], sh.tables,
+                           sh.n_tab[c, 0], sh.n_tab[c, 1])  # fmt: skip
+        e = ym - r
         ff = run.ff[c] * rn
         lo, hi = _bounds(sh.lim_lo[c], sh.lim_hi[c], sh.rate[c], sh.Ts, E_prev[c], ff)
         o = run.off[c]

@@ -11,6 +11,7 @@ import numpy as np
 
 from ..loop._rhs import loop_rhs_arrays, loop_rhs_py, make_view_py, make_work, sc_reference
 from ..loop._scenario import check_tolerances
+from ..noise import measured
 from . import _integrator as I
 from ._finish import finish, n_samples, recorded_times
 
@@ -160,7 +161,10 @@ def run_reference(setup, record, rtol, *, atol, controllers=None):
                 r, rn = sc_reference(setup, tk, c, v=view)
                 ff = setup.run.ff[c] * rn
                 lo, hi = sample_bounds(*ch.limits, ch.rate_limit or math.inf, Ts, E_prev[c], ff)
-                cmd = dc.step(y[ch.output] - r, u_min=lo, u_max=hi)
+                sh = setup.shared
+                ym = measured(y[ch.output], tk, k, sh.n_kind[c], sh.n_par[c, 0], sh.n_par[c, 1],
+                              sh.tables, sh.n_tab[c, 0], sh.n_tab[c, 1])  # fmt: skip
+                cmd = dc.step(ym - r, u_min=lo, u_max=hi)
                 w.held[c] = ff + dc.u_prev
                 E_prev[c] = w.held[c]
                 holds[k, c] = (w.held[c], cmd)

@@ -224,6 +224,8 @@ class SimulationResult:
             out[f"{name}.ff"] = st.run.ff[c] * RN[:, c]
             out[f"{name}.command"] = out[f"{name}.ff"] + V[:, c]
             out[f"{name}.input"] = U[:, ch.input]
+            if st.shared.n_kind[c] != 0:
+                out[f"{name}.noise"] = _noise_signal(st, c, self.t)
             lin = real[c]
             xc = self.states[:, st.run.off[c] : st.run.off[c + 1]]
             est = xc @ lin.C.T + np.column_stack([E[:, c], V[:, c]]) @ lin.D.T
@@ -253,3 +255,17 @@ class SimulationResult:
         from ._plotting import plot_channels
 
         return plot_channels([self], [label or self.engine], fig=fig)
+
+
+def _noise_signal(setup, c, t):
+    """The noise added to channel ``c``'s measurement at the samples ``t``: on a sampled
+    channel the draw of the sample in force (before the quantiser), on a continuous one
+    ``n(t)`` (:mod:`dobadrc.noise`)."""
+    from ..noise import NOISE_SAMPLED, measured
+
+    sh = setup.shared
+    kind, (dt, _), (off, n) = sh.n_kind[c], sh.n_par[c], sh.n_tab[c]
+    if kind == NOISE_SAMPLED:
+        j = np.minimum(np.floor(t / dt + 1e-9).astype(np.int64), n - 1)
+        return sh.tables[off + j]
+    return np.array([measured(0.0, tk, 0, kind, dt, 0.0, sh.tables, off, n) for tk in t])
