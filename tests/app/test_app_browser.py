@@ -194,22 +194,27 @@ def test_page_end_to_end(app, tmp_path):
         assert _wait(lambda: page.get_by_text("margins: computing").count() == 0)
         shown = _ise(page, "y1"), _ise(page, "y2")
 
-        # a refused value (a limit on a continuous channel): the reason shown, the plots
-        # greyed as the last accepted values; cleared, they are drawn again on white
+        # a refused value (a limit whose low side is above its high side): the reason shown,
+        # the plots greyed as the last accepted values; cleared, they are drawn again on white
         def fills():
             return page.evaluate(JS_FILL, PLOTS)
 
-        limit = page.locator(".y1-limit-hi input")
-        limit.fill("5")
-        limit.press("Enter")
+        hi, lo = page.locator(".y1-limit-hi input"), page.locator(".y1-limit-lo input")
+        hi.fill("1")  # a continuous channel saturated at 1 V: accepted
+        hi.press("Enter")
+        assert _wait(lambda: _ise(page, "y1") != shown[0]), "the limit did not act"
+        lo.fill("5")
+        lo.press("Enter")
         assert _wait(lambda: page.locator("#message").count() == 1)
-        assert "sampled-data controllers only" in page.locator("#message").inner_text()
+        assert "lo < hi" in page.locator("#message").inner_text()
         assert _wait(lambda: set(fills()) == {STALE_FILL}), fills()
-        limit.fill("")
-        limit.press("Enter")
+        lo.fill("")
+        lo.press("Enter")
         assert _wait(lambda: page.locator("#message").count() == 0)
         assert _wait(lambda: set(fills()) == {"#ffffff"}), fills()
-        assert _ise(page, "y1") == shown[0]
+        hi.fill("")
+        hi.press("Enter")
+        assert _wait(lambda: _ise(page, "y1") == shown[0]), "clearing the limit did not undo it"
         page.screenshot(path=str(tmp_path / "app.png"), full_page=True)
         assert (tmp_path / "app.png").stat().st_size > 20_000
 

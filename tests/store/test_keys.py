@@ -117,7 +117,14 @@ def _perturbed_fields():
     Channel, Scenario or SolverSettings without an entry here fails the completeness check."""
     import dataclasses
 
-    from dobadrc import Channel, ConstantReference, Scenario, SolverSettings, StepDisturbance
+    from dobadrc import (
+        Channel,
+        ConstantReference,
+        MeasurementNoise,
+        Scenario,
+        SolverSettings,
+        StepDisturbance,
+    )
     from dobadrc.design import LESOTuning
 
     chan = {
@@ -127,6 +134,7 @@ def _perturbed_fields():
         "sample_time": 0.01, "discretization": "zoh", "limit": 5.0, "rate_limit": 50.0,
         "delay": True, "observer_input": "command", "name": "other",
         "tracking_band": 0.1, "controller": None,
+        "noise": MeasurementNoise(std=0.1, bandwidth_hz=5.0),
     }  # fmt: skip
     solver = {"rtol": 1e-9, "atol": 1e-9, "output_dt": 0.02, "max_steps": 999, "norm_size": 7,
               "method": "dop853"}  # fmt: skip

@@ -110,7 +110,7 @@ class TuningPage:
                                f"{name}-wc"),  # fmt: skip
             "wo": self._slider("wo [rad/s]", ch.get("wo", wn0 / eps0), wn0 / 10, wn0 * 100,
                                wn0 / 100, f"{name}-wo"),  # fmt: skip
-            "limit_lo": pn.widgets.FloatInput(label="input limit: low (empty: none; sampled only)",
+            "limit_lo": pn.widgets.FloatInput(label="input limit: low (empty: none)",
                                               value=_limits(ch)[0],
                                               css_classes=[f"{name}-limit-lo"]),
             "limit_hi": pn.widgets.FloatInput(label="input limit: high (empty: none)",

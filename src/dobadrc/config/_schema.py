@@ -101,8 +101,9 @@ _SAMPLED = (
     ("sample_time", "number > 0", "sampled-data controller [s] (absent: continuous)"),
     ("discretization", "string", "zoh | tustin | euler | direct"),
     ("limit", "number or [lo, hi]",
-     "magnitude limit on the total input (L: [-L, L]; [lo, hi], inf: a free side)"),
-    ("rate_limit", "number > 0", "slew-rate limit [input units/s]"),
+     "magnitude limit on the total input (L: [-L, L]; [lo, hi], inf: a free side), "
+     "continuous channels too"),
+    ("rate_limit", "number > 0", "sampled channels: slew-rate limit [input units/s]"),
     ("delay", "bool", "one sample of computational delay"),
     ("observer_input", "string", "applied | command: what the observers read"),
 )  # fmt: skip

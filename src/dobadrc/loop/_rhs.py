@@ -37,6 +37,7 @@ from ..references import reference_value
 __all__ = [
     "View",
     "Work",
+    "init_modes",
     "loop_rhs",
     "loop_rhs_arrays",
     "loop_rhs_py",
@@ -57,16 +58,18 @@ _spec = _inline(spec_waveform)
 _measured = _inline(measured)
 
 #: per-integration scratch: inputs, outputs, errors, controller commands, held inputs, the
-#: discrete controllers' next states and pending commands (sampled mode), and the errors of
-#: the measurements the controllers read (noise, continuous mode)
-Work = namedtuple("Work", "u y e v held xnext pending em")
+#: discrete controllers' next states and pending commands (sampled mode), the errors of
+#: the measurements the controllers read (noise, continuous mode), and for continuous input
+#: limits (:mod:`dobadrc.simulation._switching`) the total commands, the feedback parts as
+#: applied, the saturation modes and the total commands at a step's start and end
+Work = namedtuple("Work", "u y e v held xnext pending em utot ua mode ut0 ut1")
 
 #: what the right-hand side reads, as pointers (compiled) or flat views (Python)
 View = namedtuple(
     "View",
     "nch nd nu sampled m ncol ch_out ch_in ch_order ref_kind ref_par ref_c0 ref_n0 ref_cn "
     "ref_nn ref_tab d_kind d_in d_par d_tab tables p off ff aN aJ aV cBe cBu cC cD u y e v held "
-    "nx bounds spec n_kind n_par n_tab noisy em",
+    "nx bounds spec n_kind n_par n_tab noisy em nlim lim_lo lim_hi obs_cmd utot ua mode ut0 ut1",
 )
 
 
@@ -81,6 +84,11 @@ def make_work(sh, ns):
         np.zeros(nch),
         np.zeros(nch),
         np.zeros(ns),
+        np.zeros(nch),
+        np.zeros(nch),
+        np.zeros(nch),
+        np.zeros(nch),
+        np.zeros(nch),
         np.zeros(nch),
         np.zeros(nch),
     )
@@ -101,12 +109,25 @@ def _make_view(sh, run, w):
         sh.bounds.size, as_pointer(sh.bounds), _any_of(sh.d_kind, DIST_SPEC),
         as_pointer(sh.n_kind), as_pointer(sh.n_par), as_pointer(sh.n_tab),
         _any_but(sh.n_kind, NOISE_NONE), as_pointer(w.em),
+        _limited(sh), as_pointer(sh.lim_lo), as_pointer(sh.lim_hi), as_pointer(sh.obs_cmd),
+        as_pointer(w.utot), as_pointer(w.ua), as_pointer(w.mode), as_pointer(w.ut0),
+        as_pointer(w.ut1),
     )  # fmt: skip
 
 
 def _any_of(kinds, kind):
     for k in range(kinds.size):
         if kinds[k] == kind:
+            return 1
+    return 0
+
+
+def _limited(sh):
+    """1 where a continuous run has a finite input limit (the saturation modes are on)."""
+    if sh.sampled != 0:
+        return 0
+    for c in range(sh.lim_lo.size):
+        if sh.lim_lo[c] > -np.inf or sh.lim_hi[c] < np.inf:
             return 1
     return 0
 
@@ -122,6 +143,7 @@ def _any_but(kinds, kind):
 #: it: they do, as arguments of the integrating function), flat views in Python
 _any_of = _inline(_any_of)
 _any_but = _inline(_any_but)
+_limited = _inline(_limited)
 make_view = _inline(_make_view)
 make_view_py = _make_view
 
@@ -133,6 +155,23 @@ def reference_at(t, v, c):
         t, c, v.ref_kind[c], v.ref_par, v.ref_c0, v.ref_n0[c], v.ref_cn, v.ref_nn[c], v.ncol,
         v.ch_order[c], v.tables, v.ref_tab[2 * c], v.ref_tab[2 * c + 1],
     )  # fmt: skip
+
+
+@_inline
+def init_modes(v):
+    """Saturation modes of the limited continuous channels from the commands ``v.utot`` of
+    a fresh evaluation (:mod:`dobadrc.simulation._switching`): +1 above ``hi``, -1 below
+    ``lo``, 0 between; keeps them as the next step's start commands ``v.ut0``.  Returns
+    whether any mode changed (the caller evaluates again)."""
+    changed = False
+    for c in range(v.nch):
+        u = v.utot[c]
+        md = 1.0 if u > v.lim_hi[c] else (-1.0 if u < v.lim_lo[c] else 0.0)
+        if md != v.mode[c]:
+            v.mode[c] = md
+            changed = True
+        v.ut0[c] = u
+    return changed
 
 
 def _make_loop_rhs(ref, dist, spec, meas):
@@ -166,7 +205,15 @@ def _make_loop_rhs(ref, dist, spec, meas):
                 for i in range(v.off[c + 1] - o):
                     uc += v.cC[c * m + i] * s[o + i]
                 v.v[c] = uc
-                v.u[v.ch_in[c]] += v.ff[c] * rn + uc
+                if v.nlim == 0:
+                    v.u[v.ch_in[c]] += v.ff[c] * rn + uc
+                else:  # saturation (dobadrc.simulation._switching): the mode picks the input
+                    ut = v.ff[c] * rn + uc
+                    v.utot[c] = ut
+                    md = v.mode[c]
+                    ui = v.lim_hi[c] if md > 0.0 else (v.lim_lo[c] if md < 0.0 else ut)
+                    v.ua[c] = uc if v.obs_cmd[c] != 0 else ui - v.ff[c] * rn
+                    v.u[v.ch_in[c]] += ui
         wspec = spec(t) if v.spec != 0 else 0.0  # shared by every SPEC waveform
         for k in range(v.nd):
             v.u[v.d_in[k]] += dist(
@@ -180,7 +227,7 @@ def _make_loop_rhs(ref, dist, spec, meas):
                 for i in range(n):
                     ds[o + i] = 0.0
             else:
-                e, uc = v.em[c], v.v[c]
+                e, uc = v.em[c], (v.v[c] if v.nlim == 0 else v.ua[c])
                 for i in range(n):  # the row's nonzero entries only (arrays.compressed_rows)
                     r = c * m + i
                     acc = v.cBe[r] * e + v.cBu[r] * uc
@@ -218,6 +265,8 @@ def loop_signals(ts, states, holds, Ts, f, h, sh, run, w, out):
             j = min(int(np.floor(t / Ts + 1e-9)), holds.shape[0] - 1)
             w.held[:] = holds[j, :, 0]
         loop_rhs(t, states[k], ds, f, h, vw)
+        if vw.nlim != 0 and init_modes(vw):  # the sample's saturation modes
+            loop_rhs(t, states[k], ds, f, h, vw)
         U[k] = w.u
         Y[k] = w.y
         E[k] = w.e

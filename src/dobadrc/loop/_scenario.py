@@ -120,8 +120,10 @@ class Channel:
     sample_time, discretization, limit, rate_limit, delay, observer_input
         Sampled-data controller: sample time [s] (``None``: continuous), discretisation
         (``zoh``, ``tustin``, ``euler``, ``direct``), magnitude limit ``(lo, hi)`` or a
-        number ``L`` for ``(-L, L)`` and slew-rate limit [units/s] on the total input, one
-        sample of computational delay, and what the observers read (``applied``/``command``).
+        number ``L`` for ``(-L, L)`` (continuous channels too: saturation switched at
+        located events, :mod:`dobadrc.simulation._switching`) and slew-rate limit [units/s]
+        on the total input, one sample of computational delay, and what the observers read
+        (``applied``/``command``).
     name : str, optional
         Label used in results and CSV columns (default: the plant output's name).
     tracking_band : float, optional
@@ -232,8 +234,12 @@ class Channel:
             raise ValueError(f"channel limit must satisfy lo < hi (got {self.limit!r})")
         if self.rate_limit is not None and not self.rate_limit > 0:
             raise ValueError(f"channel rate_limit must be > 0 (got {self.rate_limit!r})")
-        if self.sample_time is None and (self.limit is not None or self.rate_limit is not None):
-            raise ValueError("channel limit/rate_limit act on sampled-data controllers only")
+        if self.sample_time is None and self.rate_limit is not None:
+            raise ValueError(
+                "channel rate_limit acts on sampled-data controllers only (a continuous one "
+                "would need the command's derivative): give a sample_time, or model the "
+                "actuator's slew in the plant"
+            )
         if self.sample_time is None and self.delay:
             raise ValueError("channel delay acts on sampled-data controllers only")
         if self.noise is not None:

@@ -25,7 +25,7 @@ import numpy as np
 from .._numba import stable_njit
 from ..design.discrete._sample_step import sample_bounds, sample_step
 from ..loop._arrays import Run
-from ..loop._rhs import loop_rhs, make_view, make_work, reference_at
+from ..loop._rhs import init_modes, loop_rhs, make_view, make_work, reference_at
 from ..noise import NOISE_NONE, measured
 from ..plants._base import as_pointer
 from ._dop853 import K_ROWS, advance_dop853, initial_step_dop853
@@ -38,6 +38,7 @@ from ._status import (
     diverged,
     diverged_at,
 )
+from ._switching import limit_retry, switch_modes
 
 __all__ = [
     "STATUS_DIVERGED",
@@ -123,6 +124,7 @@ def advance(t, t_end, h, s, K, tmp, snew, t_out, out, k_out, f, hf, v, tol, step
     # stages landing on t_end see the left limit: t_end is a break (a step disturbance
     # switches there) and the segment is the smooth stretch before it
     t_left = np.nextafter(t_end, -np.inf)
+    flips = 0
     while t < t_end:
         if n_steps >= steps_left:
             return STATUS_MAXSTEPS, t, h, k_out, n_rhs, n_steps
@@ -158,6 +160,19 @@ def advance(t, t_end, h, s, K, tmp, snew, t_out, out, k_out, f, hf, v, tol, step
         if not math.isfinite(err):
             err = 1e10
         if err <= 1.0:
+            if v.nlim != 0:  # a saturation switch inside the step: take it again up to there
+                # a mode switched at t at most 8 times in a row (then a chattering loop
+                # runs down the step size and ends with its status)
+                h_re = limit_retry(v, h, 1e-10 * max(1.0, abs(t)) if flips < 8 else 0.0, rtol)
+                if h_re > 0.0:
+                    h = h_re
+                    continue
+                if h_re == -2.0:  # switched at t: the new modes' right-hand side
+                    loop_rhs(t, s, K[0], f, hf, v)
+                    n_rhs += 1
+                    flips += 1
+                    continue
+                flips = 0
             t_new = t_end if last else t + h
             while k_out < n_out and t_out[k_out] <= t_new:
                 th = (t_out[k_out] - t) / h
@@ -177,6 +192,9 @@ def advance(t, t_end, h, s, K, tmp, snew, t_out, out, k_out, f, hf, v, tol, step
                 s[i] = snew[i]
                 K[0, i] = K[6, i]
             n_steps += 1
+            if v.nlim != 0 and switch_modes(v, rtol) and not last:
+                loop_rhs(t, s, K[0], f, hf, v)  # the new modes' right-hand side
+                n_rhs += 1
             status = diverged_at(s, ns, v.bounds, v.nx)
             if status != STATUS_OK:
                 return status, t, h, k_out, n_rhs, n_steps
@@ -198,6 +216,9 @@ def segment(t, t_end, h, s, K, tmp, snew, t_out, out, k_out, f, hf, v, tol, step
     """
     loop_rhs(t, s, K[0], f, hf, v)
     n0 = 1
+    if v.nlim != 0 and init_modes(v):  # saturation modes from the commands at t
+        loop_rhs(t, s, K[0], f, hf, v)
+        n0 += 1
     dop853 = tol[3] == METHOD_DOP853
     if h <= 0.0:
         if dop853:

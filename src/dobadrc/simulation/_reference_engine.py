@@ -95,7 +95,7 @@ def left_limit(rhs, b: float):
     return f
 
 
-def _solve(rhs, a, b, s, rtol, atol, record, bounds):
+def _solve(rhs, a, b, s, rtol, atol, record, bounds, switches=()):
     from scipy.integrate import solve_ivp
 
     rhs = left_limit(rhs, b)
@@ -106,11 +106,64 @@ def _solve(rhs, a, b, s, rtol, atol, record, bounds):
         return float(np.min(bounds - np.abs(y[:nx])))
 
     bound.terminal = True
+    events = ([bound] if np.any(np.isfinite(bounds)) else []) + list(switches)
     with np.errstate(all="ignore"):
         return solve_ivp(
             rhs, (a, b), s, method="DOP853", rtol=rtol, atol=atol, dense_output=record,
-            events=bound if np.any(np.isfinite(bounds)) else None,
+            events=events or None,
         )  # fmt: skip
+
+
+def _switch_events(rhs, w, setup):
+    """scipy events of the continuous input limits, two per limited channel, terminal on
+    the way up: its command reaching ``hi`` from below while free, or falling below ``hi``
+    while held there (``side = +1``), and the same at ``lo`` (``side = -1``); the command
+    is read off an evaluation, the mode from ``w.mode`` (0 free, +1 at ``hi``, -1 at
+    ``lo``; :mod:`~dobadrc.simulation._switching` does the same in the compiled engine).
+    One function per side, so that a command that crosses the whole range within a step
+    is still caught at each limit."""
+    sh = setup.shared
+    out = []
+    for c in range(setup.nch):
+        for side, lim in ((1.0, sh.lim_hi[c]), (-1.0, sh.lim_lo[c])):
+            if not np.isfinite(lim):
+                continue
+
+            def g(t, y, c=c, side=side, lim=lim):
+                md = w.mode[c]
+                if md == -side:
+                    return -1.0  # held at the other limit: this side cannot switch
+                rhs(t, y)
+                past = side * (w.utot[c] - lim)  # > 0: beyond this limit
+                return -past if md == side else past
+
+            g.terminal, g.direction, g.channel, g.side = True, 1.0, c, side
+            out.append(g)
+    return out
+
+
+def _stretch(rhs, a, b, s, rtol, atol, bounds, w, setup):
+    """``(start, sol, switched)`` of each piece of the smooth stretch ``[a, b]``: one
+    solve, or with continuous input limits one per saturation mode, restarted at each
+    located switch (``switched``: the piece ended at one)."""
+    if setup.sampled or not any(np.isfinite(setup.shared.lim_lo)
+                                | np.isfinite(setup.shared.lim_hi)):  # fmt: skip
+        yield a, _solve(rhs, a, b, s, rtol, atol, True, bounds), False
+        return
+    sh = setup.shared
+    rhs(a, s)
+    w.mode[:] = np.where(w.utot > sh.lim_hi, 1.0, np.where(w.utot < sh.lim_lo, -1.0, 0.0))
+    events = _switch_events(rhs, w, setup)
+    while True:
+        sol = _solve(rhs, a, b, s, rtol, atol, True, bounds, events)
+        fired = [g for g, te in zip(events, sol.t_events[-len(events):], strict=True)
+                 if te.size]  # fmt: skip
+        yield a, sol, bool(fired) and sol.status == 1
+        if sol.status != 1 or not fired or sol.t[-1] >= b:
+            return
+        a, s = sol.t[-1], sol.y[:, -1]
+        for g in fired:  # held -> free, free -> held at the side it reached
+            w.mode[g.channel] = 0.0 if w.mode[g.channel] == g.side else g.side
 
 
 def discrete_controllers(setup) -> list:
@@ -169,25 +222,33 @@ def run_reference(setup, record, rtol, *, atol, controllers=None):
                 E_prev[c] = w.held[c]
                 holds[k, c] = (w.held[c], cmd)
         inner = [tk] + [b for b in setup.breaks if tk < b < t_next] + [t_next]
-        for a, b in zip(inner[:-1], inner[1:], strict=True):
+        for a0, b in zip(inner[:-1], inner[1:], strict=True):
             try:
-                sol = _solve(rhs, a, b, s, rtol, atol, True, bounds)
+                pieces = list(_stretch(rhs, a0, b, s, rtol, atol, bounds, w, setup))
             except _StepBudget:
                 code = I.STATUS_MAXSTEPS
                 return finish(setup, "reference", code, last_t[0], s, t_out, states, counter[0],
                                holds, record)  # fmt: skip
-            t_end = sol.t[-1]
-            m = (t_out >= a) & (t_out <= t_end) if a == 0.0 else (t_out > a) & (t_out <= t_end)
-            if np.any(m):
-                states[m] = sol.sol(t_out[m]).T
-            s = sol.y[:, -1]
-            code = I.diverged(s, bounds)
-            if sol.status == -1 and code == I.STATUS_OK:
-                code = I.STATUS_STEPSIZE
-            if sol.status == 1 and code == I.STATUS_OK:
-                code = I.STATUS_DIVERGED
-            if code != I.STATUS_OK:
-                return finish(setup, "reference", code, t_end, s, t_out, states, counter[0],
-                               holds, record)  # fmt: skip
+            for a, sol, switched in pieces:
+                code = _piece(a, sol, switched, t_out, states, bounds)
+                s = sol.y[:, -1]
+                if code != I.STATUS_OK:
+                    return finish(setup, "reference", code, sol.t[-1], s, t_out, states,
+                                  counter[0], holds, record)  # fmt: skip
     return finish(setup, "reference", I.STATUS_OK, sc.t_final, s, t_out, states, counter[0],
                    holds, record)  # fmt: skip
+
+
+def _piece(a, sol, switched, t_out, states, bounds):
+    """Record one solved piece starting at ``a`` into ``states``; its status code (a piece
+    that ended at a saturation switch is not a divergence)."""
+    t_end = sol.t[-1]
+    m = (t_out >= a) & (t_out <= t_end) if a == 0.0 else (t_out > a) & (t_out <= t_end)
+    if np.any(m):
+        states[m] = sol.sol(t_out[m]).T
+    code = I.diverged(sol.y[:, -1], bounds)
+    if sol.status == -1 and code == I.STATUS_OK:
+        code = I.STATUS_STEPSIZE
+    if sol.status == 1 and not switched and code == I.STATUS_OK:
+        code = I.STATUS_DIVERGED
+    return code

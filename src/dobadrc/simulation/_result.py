@@ -166,7 +166,14 @@ class SimulationResult:
         """``(U, Y, E, V, R, RN)`` along the samples ``(t, states)`` of this run: plant
         inputs and outputs, per channel error, feedback command, reference and its n-th
         derivative (the compiled loop walks them, or its Python source)."""
-        from ..loop._rhs import loop_rhs_py, loop_signals, make_view_py, make_work, sc_reference
+        from ..loop._rhs import (
+            init_modes,
+            loop_rhs_py,
+            loop_signals,
+            make_view_py,
+            make_work,
+            sc_reference,
+        )
 
         st = self.setup
         sc = st.scenario
@@ -190,6 +197,8 @@ class SimulationResult:
                     j = min(int(np.floor(tk / Ts + 1e-9)), self.holds.shape[0] - 1)
                     w.held[:] = self.holds[j, :, 0]
                 loop_rhs_py(float(tk), s, np.empty(s.size), pl.f_into, pl.h_into, view)
+                if view.nlim != 0 and init_modes.py_func(view):  # the sample's saturation
+                    loop_rhs_py(float(tk), s, np.empty(s.size), pl.f_into, pl.h_into, view)
                 U[k], Y[k], E[k], V[k] = w.u, w.y, w.e, w.v
                 R[k], RN[k] = np.array([sc_reference(st, tk, c, v=view) for c in range(nch)]).T
         return U, Y, E, V, R, RN

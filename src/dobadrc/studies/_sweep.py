@@ -320,7 +320,7 @@ def _name_plant_error(scenario, points, results, rtol, atol) -> None:
             return  # replayed once, and the plant raised nothing: no more replays
 
 
-def _fast_batch(scenario, points, rtol, atol, record):
+def _fast_batch(scenario, points, rtol, atol, record=False):
     """Integrate a list of points in parallel kernel calls (one per scheme); ``record``: keep
     every output sample (for the response specifications), not only the tail."""
     out = [None] * len(points)
