@@ -70,3 +70,56 @@ def test_tuned_config_claim_holds_in_an_independent_monte_carlo(tmp_path, capsys
     assert (out / "pareto.png").stat().st_size > 10_000
     assert (out / "pareto.csv").read_text().startswith("stable_fraction,ise_relative")
     assert len(assert_reads_back(out / "pareto.csv")) >= 2  # csv and pandas agree
+
+
+LAG = """
+t_final = 60.0
+[plant]
+kind = "tf"
+num = [1.0]
+den = [100.0, 80.0, 17.0, 1.0]
+[[channel]]
+name = "T"
+order = 3
+beta = 0.01
+wn = 2.0
+zeta = 1.0
+eps = 0.125
+[channel.reference]
+kind = "bezier"
+final = 1.0
+tf = 20.0
+"""
+
+
+def test_on_a_thermal_lag_the_tuner_returns_a_design_one_would_deploy(tmp_path):
+    """The third-order lag 1 / ((10 s + 1)(5 s + 1)(2 s + 1)) started from an observer at
+    wn / eps = 16 rad/s (32x its fastest pole, 0.5 rad/s): by default the tuner keeps the
+    observer within 10x of that pole, and the phase margin it claims is python-control's on
+    the loop assembled here from transfer functions."""
+    import control
+    import numpy as np
+
+    from dobadrc.design import design_from_paper
+
+    cfg = tmp_path / "lag.toml"
+    cfg.write_text(LAG)
+    out = tmp_path / "tune"
+    argv = ["tune", "--config", str(cfg), "--samples", "8", "--final-samples", "16",
+            "--maxiter", "2", "--popsize", "2", "--min-phase-margin", "30", "--out", str(out),
+            "--no-plot"]  # fmt: skip
+    assert main(argv) == 0
+    claim = json.loads((out / "tune.json").read_text())
+    assert claim["start"] == "the config's tuning"
+    (ch,) = claim["channels"]
+    fastest = np.max(np.abs(np.roots([100.0, 80.0, 17.0, 1.0])))  # 0.5 rad/s
+    assert ch["start"]["wo"] == pytest.approx(16.0)
+    assert ch["wo"] == pytest.approx(ch["wn"] / ch["eps"]) and ch["wo"] <= 10 * fastest
+    assert ch["wo_max_rad_s"] == pytest.approx(10 * fastest)
+    assert ch["noise_gain"] < ch["start"]["noise_gain"] / 10  # the price of the fast observer
+    P = control.tf([1.0], [100.0, 80.0, 17.0, 1.0])
+    c = design_from_paper("dob_adrc", 3, 0.01, wn=ch["wn"], zeta=ch["zeta"], eps=ch["eps"])
+    H = c.system().close_loop("u", "u_applied").to_control()[0, 0]  # u = H e, e = y - r
+    _, pm, _, _ = control.margin(-H * P)
+    assert pm == pytest.approx(ch["phase_margin_deg"], abs=0.05) and pm >= 30.0
+    assert ch["noise_gain"] == pytest.approx(abs(H.horner(1e9)[0, 0]), rel=1e-6)

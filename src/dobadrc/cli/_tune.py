@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 import sys
 
@@ -47,6 +48,23 @@ def add_tune(sub):
     p.add_argument("--maxiter", type=int, default=8, help="generations (default 8)")
     p.add_argument("--popsize", type=int, default=6, help="population per parameter (default 6)")
     p.add_argument("--seed", type=int, default=0, help="optimiser and Sobol seed (default 0)")
+    g = p.add_argument_group("what the design must be: trade-offs and constraints")
+    g.add_argument("--effort-weight", type=float, default=0.1, help="weight of the RMS input "
+                   "relative to the start's, against the ISE's (default 0.1)")  # fmt: skip
+    g.add_argument("--noise-weight", type=float, default=0.1, help="weight of the noise gain "
+                   "(the controller's high-frequency gain) relative to the start's (default "
+                   "0.1)")  # fmt: skip
+    g.add_argument("--min-phase-margin", type=float, metavar="DEG", help="every channel's "
+                   "phase margin on the plant, others closed, at least this")  # fmt: skip
+    g.add_argument("--min-disk-margin", type=float, metavar="ALPHA", help="every channel's "
+                   "disk margin on the plant at least this")  # fmt: skip
+    g.add_argument("--max-wo-ts", type=float, default=0.5, help="sampled channels: observer "
+                   "bandwidth wo = wn/eps times the sample time at most this "
+                   "(default 0.5)")  # fmt: skip
+    g.add_argument("--actuator-bandwidth", type=float, metavar="RAD_S", help="wo at most "
+                   "the actuator's bandwidth [rad/s]")  # fmt: skip
+    g.add_argument("--max-observer-ratio", type=float, default=10.0, help="wo at most this "
+                   "times the plant's fastest pole (default 10; not for poles at 0)")  # fmt: skip
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--no-plot", action="store_true", help="write no pareto.png")
     p.set_defaults(func=_run_tune)
@@ -62,6 +80,14 @@ def _run_tune(args):
     for flag in ("samples", "final_samples", "maxiter", "popsize"):
         if getattr(args, flag) < 1:
             raise UsageError(f"--{flag.replace('_', '-')} must be >= 1")
+    for flag in ("effort_weight", "noise_weight"):
+        if not getattr(args, flag) >= 0:
+            raise UsageError(f"--{flag.replace('_', '-')} must be >= 0")
+    for flag in ("min_phase_margin", "min_disk_margin", "max_wo_ts", "actuator_bandwidth",
+                 "max_observer_ratio"):  # fmt: skip
+        v = getattr(args, flag)
+        if v is not None and not (v > 0 and math.isfinite(v)):
+            raise UsageError(f"--{flag.replace('_', '-')} must be a finite number > 0")
     from ..loop._budget import check_samples
 
     check_samples(args.samples, "--samples (plants per design evaluated)")
@@ -71,7 +97,12 @@ def _run_tune(args):
     settings = TuneSettings(spread=args.spread, samples=args.samples,
                             final_samples=args.final_samples, min_stable=args.min_stable,
                             params=names, maxiter=args.maxiter, popsize=args.popsize,
-                            seed=args.seed)  # fmt: skip
+                            seed=args.seed, effort_weight=args.effort_weight,
+                            noise_weight=args.noise_weight,
+                            min_phase_margin=args.min_phase_margin,
+                            min_disk_margin=args.min_disk_margin, max_wo_ts=args.max_wo_ts,
+                            actuator_bandwidth=args.actuator_bandwidth,
+                            max_observer_ratio=args.max_observer_ratio)  # fmt: skip
 
     def progress(done, best):
         sys.stderr.write(f"\rtune: {done} designs evaluated, best relative ISE {best:.4g}")
@@ -96,16 +127,27 @@ def _run_tune(args):
             "spread": args.spread,
             "params": list(names) if names else "all",
             "final_samples": args.final_samples,
+            "start": "the config's tuning",
+            "weights": {"effort": args.effort_weight, "noise": args.noise_weight},
+            "constraints": {
+                "min_phase_margin_deg": args.min_phase_margin,
+                "min_disk_margin": args.min_disk_margin,
+                "max_wo_ts": args.max_wo_ts,
+                "actuator_bandwidth_rad_s": args.actuator_bandwidth,
+                "max_observer_ratio": args.max_observer_ratio,
+            },  # fmt: skip
             "channels": [
                 {
                     "name": n,
                     "wn": t[0],
                     "zeta": t[1],
                     "eps": t[2],
-                    "ISE": res.ise.get(n),
+                    "wo_max_rad_s": cap,
+                    **_measured(res.measured, n),
                     "ISE_start": res.ise_start[n],
+                    "start": _measured(res.measured_start, n),
                 }
-                for n, t in zip(sc.channel_names, res.tunings, strict=True)
+                for n, t, cap in zip(sc.channel_names, res.tunings, res.observer_caps, strict=True)
             ],  # fmt: skip
             "evaluations": len(res.evaluations),
             "elapsed_s": res.elapsed_s,
@@ -123,8 +165,26 @@ def _run_tune(args):
           f"{res.stable_fraction_start:.4f}; required {args.min_stable} {state}) over "
           f"{args.final_samples} fresh plants")  # fmt: skip
     for ch in claim["channels"]:
-        print(f"  {ch['name']}: wn {ch['wn']:.4g}, zeta {ch['zeta']:.4g}, eps {ch['eps']:.4g}; "
-              f"ISE {ch['ISE']:.4g} (start {ch['ISE_start']:.4g})" if ch["ISE"] is not None
-              else f"  {ch['name']}: unstable on the nominal plant")  # fmt: skip
+        if ch.get("ISE") is None:
+            print(f"  {ch['name']}: unstable on the nominal plant")
+            continue
+        st = ch["start"]
+        print(
+            f"  {ch['name']}: wn {ch['wn']:.4g}, zeta {ch['zeta']:.4g}, eps {ch['eps']:.4g} "
+            f"(observer {ch['wo']:.4g} rad/s, at most {ch['wo_max_rad_s']:.4g}); ISE "
+            f"{ch['ISE']:.4g}, RMS input {ch['rms_input']:.4g}, noise gain "
+            f"{ch['noise_gain']:.4g} (the config's tuning: {st['ISE']:.4g}, "
+            f"{st['rms_input']:.4g}, {st['noise_gain']:.4g}; observer {st['wo']:.4g} rad/s)"
+        )
+        if "phase_margin_deg" in ch:
+            print(
+                f"    phase margin {ch['phase_margin_deg']:.4g} deg, disk margin "
+                f"{ch['disk_margin']:.4g}"
+            )
     print(f"wrote {tuned}; check it with: {verify}")
     return 0
+
+
+def _measured(meas, name) -> dict:
+    """What the tuner measured of channel ``name`` (empty for a design without numbers)."""
+    return dict(meas["channels"][name]) if meas else {}

@@ -29,6 +29,7 @@ __all__ = [
     "holding_rest",
     "linearised_loop",
     "operating_point",
+    "plant_linearisation",
     "operating_point_summary",
     "spectral_abscissa",
 ]
@@ -146,11 +147,10 @@ def operating_point(setup, result=None):
     return s, np.array(holds)
 
 
-def linearised_loop(setup, result=None):
-    """``(A, Ts)``: the loop linearised at its operating point (disturbances off, references
-    settled), ``Ts = None`` for a continuous loop (``A`` its Jacobian) or the sample time of a
-    sampled one (``A`` the closed loop's transition matrix); ``None`` without an operating
-    point."""
+def plant_linearisation(setup, result=None):
+    """``(A, B, C)`` of the plant linearised at the loop's operating point
+    (:func:`operating_point`), inputs the channels' (``B`` per channel), or ``None``
+    without an operating point."""
     from ._rhs import make_work, plant_matrices_callable
 
     op = operating_point(setup, result)
@@ -159,7 +159,17 @@ def linearised_loop(setup, result=None):
     s, holds = op
     sh = _quiet(setup.shared)._replace(sampled=1)  # the plant's inputs held at ``holds``
     w = make_work(sh, setup.run.ns)
-    plant = plant_matrices_callable(setup)(_t_settled(setup), s, holds, sh, setup.run, w)
+    return plant_matrices_callable(setup)(_t_settled(setup), s, holds, sh, setup.run, w)
+
+
+def linearised_loop(setup, result=None):
+    """``(A, Ts)``: the loop linearised at its operating point (disturbances off, references
+    settled), ``Ts = None`` for a continuous loop (``A`` its Jacobian) or the sample time of a
+    sampled one (``A`` the closed loop's transition matrix); ``None`` without an operating
+    point."""
+    plant = plant_linearisation(setup, result)
+    if plant is None:
+        return None
     if setup.sampled:
         return _sampled_matrix(setup, plant), setup.scenario.sample_time
     return _continuous_matrix(setup, plant), None

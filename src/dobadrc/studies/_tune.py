@@ -1,19 +1,32 @@
-"""A tuner that finds a robust design (issue 12): search every channel's paper tuning
-``(wn, zeta, eps)`` (eq 16-17) for the lowest nominal ISE among the designs whose linearised
-loop is stable on at least ``min_stable`` of an uncertainty box.
+"""A tuner that returns a design one would deploy: search every channel's paper tuning
+``(wn, zeta, eps)`` (eq 16-17) for the best trade of tracking, effort and noise among the
+designs whose linearised loop is stable on at least ``min_stable`` of an uncertainty box and
+that meet the margin and bandwidth constraints.
 
-Objective of a candidate ``x`` (per channel ``log10 wn``, ``zeta``, ``eps``)::
+Objective of a candidate ``x`` (per channel ``log10 wn``, ``zeta``, ``eps``), every term
+relative to the config's own tuning (the start ``x0``)::
 
-    J(x) = sum_c ISE_c(x) / ISE_c(x0)  +  1000 * max(0, min_stable - stable_fraction(x))
+    J(x) = sum_c [ ISE_c / ISE_c(x0) + w_u RMS(u_c) / RMS(u_c)(x0) + w_n N_c / N_c(x0) ]
+           + 1000 * (max(0, min_stable - stable_fraction)  +  sum of constraint violations)
 
-with the ISE of the nominal run (fast engine; a run that does not complete or is unstable
-costs 1e6) and the stable fraction over ``samples`` scrambled Sobol plants
-(:func:`~dobadrc.studies.robust_set`).  The optimiser is scipy's
-``differential_evolution``: derivative-free (the stable fraction is piecewise constant),
-bounded, seeded (reproducible), and it evaluates a population, which suits an objective
-of a few hundred milliseconds; optuna would add a dependency for no gain here.  Every
-evaluated candidate is kept, so the Pareto front of nominal ISE against stable fraction comes
-for free.  The winner is re-evaluated on ``final_samples`` plants (another Sobol seed).
+``ISE`` and the RMS input come from the nominal run (fast engine; a run that does not
+complete or is unstable costs 1e6), ``N_c`` is the controller's noise gain, the
+high-frequency gain of ``C S`` on the nominal chain (``|C(j inf)|``, or at the Nyquist
+frequency when sampled: :func:`~dobadrc.analysis.noise_transfers`), and the stable fraction
+is over ``samples`` scrambled Sobol plants (:func:`~dobadrc.studies.robust_set`).  The
+constraints, each a relative violation: the phase margin and the disk margin of every
+channel's loop on the plant, the others closed (:func:`~dobadrc.plant_loop_margins`), above
+``min_phase_margin`` / ``min_disk_margin``; the observer bandwidth ``wo = wn / eps`` below
+``max_wo_ts / Ts`` on sampled channels, below ``actuator_bandwidth`` when one is given, and
+below ``max_observer_ratio`` times the plant's fastest pole (of the plant linearised at the
+operating point) where that pole is not at the origin.
+
+The optimiser is scipy's ``differential_evolution``: derivative-free (the stable fraction is
+piecewise constant), bounded, seeded (reproducible), and it evaluates a population, which
+suits an objective of a few hundred milliseconds; optuna would add a dependency for no gain
+here.  Every evaluated candidate is kept, so the Pareto front of nominal ISE against stable
+fraction comes for free.  The winner is re-evaluated on ``final_samples`` plants (another
+Sobol seed).
 """
 
 from __future__ import annotations
@@ -24,7 +37,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["TuneResult", "TuneSettings", "pareto_front", "tune", "tuned_config"]
+__all__ = ["TuneResult", "TuneSettings", "observer_caps", "pareto_front", "tune", "tuned_config"]
 
 
 @dataclass(frozen=True)
@@ -42,6 +55,13 @@ class TuneSettings:
     wn_factor: float = 4.0  # wn searched in [wn0 / f, wn0 * f]
     zeta: tuple = (0.5, 3.0)
     eps: tuple = (0.05, 0.6)
+    effort_weight: float = 0.1
+    noise_weight: float = 0.1
+    min_phase_margin: float | None = None  # deg
+    min_disk_margin: float | None = None
+    max_wo_ts: float = 0.5
+    actuator_bandwidth: float | None = None  # rad/s
+    max_observer_ratio: float = 10.0
 
 
 @dataclass
@@ -57,6 +77,11 @@ class TuneResult:
     feasible: bool
     evaluations: list = field(default_factory=list)
     elapsed_s: float = 0.0
+    #: per channel what the objective and the constraints read, for the design returned and
+    #: for the config's tuning (the start), and the observer caps [rad/s]
+    measured: dict | None = None
+    measured_start: dict | None = None
+    observer_caps: list | None = None
 
     def pareto(self) -> list:
         """Nondominated evaluations (lower ISE sum, higher stable fraction)."""
@@ -74,7 +99,7 @@ class TuneResult:
         front = self.pareto()
         ax.plot([e["stable_fraction"] for e in front], [e["ise_rel"] for e in front], "o-",
                 c="tab:blue", label="Pareto front")  # fmt: skip
-        ax.axhline(1.0, c="k", lw=0.8, ls=":", label="start (paper tuning)")
+        ax.axhline(1.0, c="k", lw=0.8, ls=":", label="start (the config's tuning)")
         ax.set_yscale("log")
         ax.set_xlabel("stable fraction (linearised, uncertainty box)")
         ax.set_ylabel("nominal ISE, sum over channels / start")
@@ -111,6 +136,75 @@ def _with(scenario, tunings):
     return scenario.replace(channels=chans)
 
 
+def observer_caps(scenario, settings: TuneSettings) -> list:
+    """Per channel the highest observer bandwidth ``wo`` [rad/s] the constraints allow
+    (module docstring; ``inf`` where none applies)."""
+    from ..loop import build
+    from ..loop._stability import plant_linearisation
+
+    s = settings
+    caps = [math.inf] * len(scenario.channels)
+    for c, ch in enumerate(scenario.channels):
+        if ch.sample_time is not None:
+            caps[c] = min(caps[c], s.max_wo_ts / ch.sample_time)
+        if s.actuator_bandwidth is not None:
+            caps[c] = min(caps[c], s.actuator_bandwidth)
+    lin = plant_linearisation(build(scenario))
+    if lin is not None and np.all(np.isfinite(lin[0])) and lin[0].size:
+        fastest = float(np.max(np.abs(np.linalg.eigvals(lin[0]))))
+        if fastest > 1e-9:
+            caps = [min(cap, s.max_observer_ratio * fastest) for cap in caps]
+    return caps
+
+
+def _measure(scenario, tunings, s: TuneSettings, samples, seed):
+    """Everything the objective reads of one candidate: per channel ISE, RMS input, noise
+    gain, margins and ``wo``, and the stable fraction; ``None`` for a candidate that is
+    refused or not stable on the nominal plant."""
+    from ..analysis._noise import noise_transfers
+    from ..analysis._plant_loops import plant_loop_margins
+    from ..loop import build
+    from ..simulation import simulate
+    from ._robust import robust_set
+
+    try:
+        sc = _with(scenario, tunings)
+        res = simulate(sc, "fast", record=True)
+        if not res.stable:
+            return None
+        st = build(sc)
+        m = res.metrics()
+        out = {"channels": {}}
+        for c, (name, ch) in enumerate(zip(sc.channel_names, sc.channels, strict=True)):
+            disc = st.discrete[c] if st.sampled else None
+            noise = noise_transfers(st.controllers[c], disc, ch.delay).high_frequency_gain()
+            d = {"ISE": m[name]["ISE"], "rms_input": m[name]["rms_input"], "noise_gain": noise,
+                 "wo": tunings[c][0] / tunings[c][2]}  # fmt: skip
+            if s.min_phase_margin is not None or s.min_disk_margin is not None:
+                lm = plant_loop_margins(sc, name)
+                pm = lm.phase_margin_deg
+                d.update(phase_margin_deg=math.inf if pm is None else pm,
+                         disk_margin=lm.disk_margin)  # fmt: skip
+            out["channels"][name] = d
+        out["stable_fraction"] = robust_set(sc, s.spread, list(s.params) if s.params else None,
+                                            samples=samples, seed=seed).stable_fraction  # fmt: skip
+    except ValueError:  # a design the channel refuses (e.g. an unreachable rest)
+        return None
+    return out
+
+
+def _violation(meas, s: TuneSettings, caps) -> float:
+    """The constraints' relative violations, summed (0: every one met)."""
+    v = 0.0
+    for d, cap in zip(meas["channels"].values(), caps, strict=True):
+        v += max(0.0, d["wo"] / cap - 1.0)
+        if s.min_phase_margin is not None:
+            v += max(0.0, 1.0 - d["phase_margin_deg"] / s.min_phase_margin)
+        if s.min_disk_margin is not None:
+            v += max(0.0, 1.0 - d["disk_margin"] / s.min_disk_margin)
+    return v
+
+
 def tune(scenario, settings: TuneSettings = TuneSettings(), progress=None) -> TuneResult:
     """Search the channels' tunings of ``scenario`` (see module docstring).
 
@@ -118,64 +212,85 @@ def tune(scenario, settings: TuneSettings = TuneSettings(), progress=None) -> Tu
     """
     from scipy.optimize import differential_evolution
 
-    from ..simulation import simulate
-    from ._robust import robust_set
-
     s = settings
     if not 0 < s.min_stable <= 1:
         raise ValueError(f"min_stable must be in (0, 1] (got {s.min_stable})")
     if s.samples < 1 or s.final_samples < 1:
         raise ValueError("samples must be >= 1")
+    for name in ("effort_weight", "noise_weight"):
+        if not getattr(s, name) >= 0:
+            raise ValueError(f"{name} must be >= 0 (got {getattr(s, name)})")
     t0 = time.perf_counter()
     start = _paper_channels(scenario)
-    names = list(s.params) if s.params else None
+    caps = observer_caps(scenario, s)
     evaluations: list = []
+    m0 = _measure(scenario, start, s, s.samples, s.seed)
+    if m0 is None:
+        raise ValueError("the starting design (the config's tuning) is not stable on the "
+                         "nominal plant")  # fmt: skip
+    ref = m0["channels"]
 
-    def measure(tunings, samples, seed):
-        try:
-            sc = _with(scenario, tunings)
-            res = simulate(sc, "fast", record=False)
-            ise = {n: res.ISE(n) for n in sc.channel_names} if res.stable else None
-            frac = robust_set(sc, s.spread, names, samples=samples, seed=seed).stable_fraction
-        except ValueError:  # a design the channel refuses (e.g. an unreachable rest)
-            return None, 0.0
-        return ise, frac
-
-    ise0, frac0 = measure(start, s.samples, s.seed)
-    if ise0 is None:
-        raise ValueError("the starting design is not stable on the nominal plant")
+    def cost(meas):
+        j = 0.0
+        for name, d in meas["channels"].items():
+            r = ref[name]
+            j += d["ISE"] / r["ISE"] if r["ISE"] > 0 else 0.0
+            j += s.effort_weight * (d["rms_input"] / r["rms_input"] if r["rms_input"] > 0
+                                    else 0.0)  # fmt: skip
+            j += s.noise_weight * (d["noise_gain"] / r["noise_gain"] if r["noise_gain"] > 0
+                                   else 0.0)  # fmt: skip
+        return j
 
     def decode(x):
         return [(10.0 ** x[3 * c], x[3 * c + 1], x[3 * c + 2]) for c in range(len(start))]
 
     def objective(x):
         tunings = decode(x)
-        ise, frac = measure(tunings, s.samples, s.seed)
-        rel = math.inf if ise is None else sum(ise[n] / ise0[n] for n in ise0)
-        evaluations.append({"tunings": [list(t) for t in tunings], "ise": ise,
-                            "ise_rel": rel, "stable_fraction": frac})  # fmt: skip
+        meas = _measure(scenario, tunings, s, s.samples, s.seed)
+        if meas is None:
+            rel, frac, j, viol = math.inf, 0.0, 1e6, 0.0
+        else:
+            rel = sum(meas["channels"][n]["ISE"] / ref[n]["ISE"] for n in ref)
+            frac, j, viol = meas["stable_fraction"], cost(meas), _violation(meas, s, caps)
+        evaluations.append({"tunings": [list(t) for t in tunings], "ise_rel": rel,
+                            "objective": j, "violation": viol, "stable_fraction": frac,
+                            "measured": meas})  # fmt: skip
         if progress:
-            progress(len(evaluations), min(e["ise_rel"] for e in evaluations))
-        penalty = 1000.0 * max(0.0, s.min_stable - frac)
-        return (1e6 if ise is None else rel) + penalty
+            progress(len(evaluations), min(e["objective"] for e in evaluations))
+        return j + 1000.0 * (max(0.0, s.min_stable - frac) + viol)
 
     bounds, x0 = [], []
-    for wn, zeta, eps in start:
-        bounds += [(math.log10(wn / s.wn_factor), math.log10(wn * s.wn_factor)), s.zeta, s.eps]
-        x0 += [math.log10(wn), min(max(zeta, s.zeta[0]), s.zeta[1]),
-               min(max(eps, s.eps[0]), s.eps[1])]  # fmt: skip
+    for (wn, zeta, eps), cap in zip(start, caps, strict=True):
+        e0 = min(max(eps, s.eps[0]), s.eps[1])
+        centre = min(wn, cap * e0)  # a start above the observer cap: the box moves below it
+        bounds += [(math.log10(centre / s.wn_factor), math.log10(centre * s.wn_factor)), s.zeta,
+                   s.eps]  # fmt: skip
+        x0 += [math.log10(centre), min(max(zeta, s.zeta[0]), s.zeta[1]), e0]
     differential_evolution(objective, bounds, x0=np.array(x0), seed=s.seed, maxiter=s.maxiter,
                            popsize=s.popsize, polish=False, init="sobol", tol=0.0)  # fmt: skip
     feasible = [e for e in evaluations if e["stable_fraction"] >= s.min_stable
-                and math.isfinite(e["ise_rel"])]  # fmt: skip
-    pick = (min(feasible, key=lambda e: e["ise_rel"]) if feasible else
-            max(evaluations, key=lambda e: (e["stable_fraction"], -e["ise_rel"])))  # fmt: skip
+                and e["violation"] == 0.0 and math.isfinite(e["ise_rel"])]  # fmt: skip
+    pick = (min(feasible, key=lambda e: e["objective"]) if feasible else
+            min(evaluations, key=lambda e: (e["violation"], -e["stable_fraction"],
+                                            e["objective"])))  # fmt: skip
     tunings = [tuple(t) for t in pick["tunings"]]
-    ise, frac = measure(tunings, s.final_samples, s.seed + 1)  # a fresh sample
-    _, frac_start = measure(start, s.final_samples, s.seed + 1)
-    return TuneResult(tunings, ise or {}, ise0, frac, frac_start,
-                      bool(feasible) and frac >= s.min_stable - 0.02, evaluations,
-                      time.perf_counter() - t0)  # fmt: skip
+    final = _measure(scenario, tunings, s, s.final_samples, s.seed + 1)  # a fresh sample
+    start_final = _measure(scenario, start, s, s.final_samples, s.seed + 1)
+    frac = final["stable_fraction"] if final else 0.0
+    chans = final["channels"] if final else {}
+    return TuneResult(
+        tunings=tunings,
+        ise={n: d["ISE"] for n, d in chans.items()},
+        ise_start={n: d["ISE"] for n, d in ref.items()},
+        stable_fraction=frac,
+        stable_fraction_start=start_final["stable_fraction"],
+        feasible=bool(feasible) and frac >= s.min_stable - 0.02,
+        evaluations=evaluations,
+        elapsed_s=time.perf_counter() - t0,
+        measured=final,
+        measured_start=m0,
+        observer_caps=caps,
+    )
 
 
 def tuned_config(path: str, kind: str, sc, *, tunings) -> str:
