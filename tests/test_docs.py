@@ -178,6 +178,23 @@ def test_beta_sweep_example_finds_the_crane_page_minima(site):
     assert "s = 1.05 ROESO-ADRC, 0.95 DOB+ADRC" in page  # the claim the example reproduces
 
 
+def test_three_plants_example_prints_the_own_plant_page_table(site):
+    out = _example_output(site, "plot_13_three_plants").splitlines()
+    for plant in ("quadrotor", "thermal_lag", "mass_spring"):
+        row = _doc_row("own_plant", plant)
+        at = next(i for i, ln in enumerate(out) if ln.strip().startswith(f"{plant}: tracked"))
+        text = " ".join(out[at : at + 3])
+        for want in (
+            f"ISE {row[1]},",
+            f"peak input {row[2]},",
+            f"phase margin {row[3]} deg",
+            f"disk margin {row[4]}",
+            f"dob_adrc {row[5]}",
+            f"roeso_adrc {row[6]}",
+        ):
+            assert want in text, (plant, want, text)
+
+
 def test_readme_headline_numbers_are_the_crane_page_numbers():
     # the README's headline table repeats the crane page's force-injection ISEs
     readme = (ROOT / "README.md").read_text().splitlines()

@@ -64,7 +64,8 @@ def add_tune(sub):
     g.add_argument("--actuator-bandwidth", type=float, metavar="RAD_S", help="wo at most "
                    "the actuator's bandwidth [rad/s]")  # fmt: skip
     g.add_argument("--max-observer-ratio", type=float, default=10.0, help="wo at most this "
-                   "times the plant's fastest pole (default 10; not for poles at 0)")  # fmt: skip
+                   "times the plant's fastest pole, on a self-regulating plant (all poles in the "
+                   "open left half-plane; default 10)")  # fmt: skip
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--no-plot", action="store_true", help="write no pareto.png")
     p.set_defaults(func=_run_tune)

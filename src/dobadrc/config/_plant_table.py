@@ -85,8 +85,11 @@ def plant_from_table(pl, base_dir, need_inputs=1) -> Plant:
             if not callable(fn):
                 raise field_error(f"plant.{key}", f"no function {pl[key]!r} in the plant file")
             fns.append(fn)
+        if x0 is None and isinstance(pl.get("states"), list):  # named: at rest at 0
+            x0 = np.zeros(len(pl["states"]))
         if x0 is None:
-            raise field_error("plant.x0", "missing (the initial state fixes the number of states)")
+            raise field_error("plant.x0", "missing (the initial state, or the states' names, "
+                              "fixes the number of states)")  # fmt: skip
         x0 = np.asarray(x0, dtype=float)
         p = np.array(list(params.values()), dtype=float)
         try:

@@ -178,9 +178,8 @@ def config_tables() -> tuple:
                 ConfigKey("module", "string", "instead of file: an importable module", None),
                 ConfigKey("rhs", "string", "name of f in the file", REQUIRED),
                 ConfigKey("output", "string", "name of h in the file", REQUIRED),
-                ConfigKey(
-                    "x0", "list of numbers", "initial state (fixes the state count)", REQUIRED
-                ),
+                ConfigKey("x0", "list of numbers", "initial state (fixes the state count)",
+                          Note("zeros, when states names them; else required")),
                 ConfigKey("params", "table of numbers", "the parameters p, in this order", None),
                 ConfigKey(
                     "states",

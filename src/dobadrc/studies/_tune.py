@@ -18,8 +18,9 @@ constraints, each a relative violation: the phase margin and the disk margin of 
 channel's loop on the plant, the others closed (:func:`~dobadrc.plant_loop_margins`), above
 ``min_phase_margin`` / ``min_disk_margin``; the observer bandwidth ``wo = wn / eps`` below
 ``max_wo_ts / Ts`` on sampled channels, below ``actuator_bandwidth`` when one is given, and
-below ``max_observer_ratio`` times the plant's fastest pole (of the plant linearised at the
-operating point) where that pole is not at the origin.
+on a self-regulating plant (every pole of the plant linearised at the operating point in the
+open left half-plane: a thermal or chemical process) below ``max_observer_ratio`` times its
+fastest pole.
 
 The optimiser is scipy's ``differential_evolution``: derivative-free (the stable fraction is
 piecewise constant), bounded, seeded (reproducible), and it evaluates a population, which
@@ -151,8 +152,11 @@ def observer_caps(scenario, settings: TuneSettings) -> list:
             caps[c] = min(caps[c], s.actuator_bandwidth)
     lin = plant_linearisation(build(scenario))
     if lin is not None and np.all(np.isfinite(lin[0])) and lin[0].size:
-        fastest = float(np.max(np.abs(np.linalg.eigvals(lin[0]))))
-        if fastest > 1e-9:
+        poles = np.linalg.eigvals(lin[0])
+        fastest = float(np.max(np.abs(poles)))
+        # a self-regulating plant (every pole in the open left half-plane) only: where the
+        # plant integrates or is unstable, its poles say nothing of the bandwidth it needs
+        if fastest > 0 and np.all(poles.real < -1e-9 * fastest):
             caps = [min(cap, s.max_observer_ratio * fastest) for cap in caps]
     return caps
 

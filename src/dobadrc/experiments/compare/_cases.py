@@ -119,8 +119,10 @@ def config_case(path: str) -> CompareCase:
 
     def build(scheme: str) -> Scenario:
         base = sc.with_scheme(scheme)
-        chans = tuple(ch.replace(sample_time=None, limit=None, rate_limit=None, delay=False)
-                      for ch in base.channels)  # fmt: skip
+        # the study's base: continuous, unlimited and noiseless (it adds the sampled and
+        # limited variants itself; the noise of a run is not the schemes' structure)
+        chans = tuple(ch.replace(sample_time=None, limit=None, rate_limit=None, delay=False,
+                                 noise=None) for ch in base.channels)  # fmt: skip
         return base.replace(channels=chans, name=f"{name}/{scheme}")
 
     return CompareCase(name, build, f"the loop of {os.path.basename(path)}")
