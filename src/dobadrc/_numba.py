@@ -114,7 +114,7 @@ def stable_uuid(fn, options: dict, extra: str = "") -> str:
     """The uuid :func:`stable_njit` gives the dispatcher of ``fn`` compiled with ``options``."""
     code = fn.__code__
     parts = [
-        getattr(fn, "__module__", ""),
+        getattr(fn, "__module__", "") or "",
         fn.__qualname__,
         str(code.co_firstlineno),
         hashlib.sha256(code.co_code).hexdigest(),

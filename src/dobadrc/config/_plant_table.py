@@ -121,6 +121,8 @@ def plant_from_table(pl, base_dir, need_inputs=1) -> Plant:
                 raise field_error(f"plant.{key}", "missing (a list of rows)")
             mats.append(pl[key])
         mats.append(pl.get("D", []))
+        if "params" in pl:  # entries are numbers and expressions of the named parameters
+            return _expression_lti(pl, mats, params, x0)
         for key, m in zip("ABCD", mats, strict=True):  # numbers only: TOML true is not 1.0
             for i, row in enumerate(m if isinstance(m, list) else [m]):
                 for j, v in enumerate(row if isinstance(row, list) else [row]):
@@ -192,6 +194,33 @@ def _operating_point(table, plant):
         return holding_rest(plant, y_target, p, driven=driven)
 
     return equilibrium
+
+
+def _expression_lti(pl, mats, params, x0) -> Plant:
+    """``kind = "lti"`` with ``[plant.params]``: :mod:`dobadrc.plants._lti_expr`."""
+    from ..plants._lti_expr import lti_expression_plant
+
+    A, B, C, D = mats
+    for i, row in enumerate(D if isinstance(D, list) else [D]):
+        for j, v in enumerate(row if isinstance(row, list) else [row]):
+            if as_number(v, f"plant.D[{i}][{j}]") != 0:
+                raise field_error(f"plant.D[{i}][{j}]", "must be 0 (direct feedthrough would "
+                                  "close an algebraic loop through the controllers)")  # fmt: skip
+    for key, m in (("A", A), ("B", B), ("C", C)):
+        if not isinstance(m, list) or not all(isinstance(r, list) for r in m):
+            raise field_error(f"plant.{key}", "must be a list of rows")
+    nx, nu, ny = len(A), len(B[0]) if B else 0, len(C)
+    names = {k: _names(pl, k, n, exact=True) for k, n in
+             (("states", nx), ("inputs", nu), ("outputs", ny)) if k in pl}  # fmt: skip
+    try:
+        return lti_expression_plant(Plant, A, B, C, params=params, x0=x0, names=names,
+                                    name=pl.get("name", "lti"))  # fmt: skip
+    except ValueError as exc:
+        msg = str(exc)
+        where, _, rest = msg.partition(": ")
+        if where.startswith("plant.") and rest:
+            raise field_error(where, rest) from None
+        raise field_error("plant", msg) from None
 
 
 def _tf_plant(pl, x0) -> Plant:

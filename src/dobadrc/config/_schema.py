@@ -118,6 +118,13 @@ _NOISE = (
 
 _KIND = "selects this table's variant"
 
+#: the signal names a Python or an expression-LTI plant may give
+_SIGNAL_NAMES = (
+    ConfigKey("states", "list of names", "names of x, in order (plots, CSV)", Note("x0, x1, ...")),
+    ConfigKey("inputs", "list of names", "names of u, in order", Note("u0, u1, ...")),
+    ConfigKey("outputs", "list of names", "names of y, in order", Note("y0, y1, ...")),
+)
+
 
 def _disturbance(kind: str, cls, doc: str, docs: dict) -> ConfigTable:
     """The table of a disturbance ``kind``: ``kind``, ``input`` and the numeric arguments of
@@ -178,19 +185,14 @@ def config_tables() -> tuple:
                 ConfigKey("module", "string", "instead of file: an importable module", None),
                 ConfigKey("rhs", "string", "name of f in the file", REQUIRED),
                 ConfigKey("output", "string", "name of h in the file", REQUIRED),
-                ConfigKey("x0", "list of numbers", "initial state (fixes the state count)",
-                          Note("zeros, when states names them; else required")),
+                ConfigKey(
+                    "x0",
+                    "list of numbers",
+                    "initial state (fixes the state count)",
+                    Note("zeros, when states names them; else required"),
+                ),
                 ConfigKey("params", "table of numbers", "the parameters p, in this order", None),
-                ConfigKey(
-                    "states",
-                    "list of names",
-                    "names of x, in order (plots, CSV)",
-                    Note("x0, x1, ..."),
-                ),  # fmt: skip
-                ConfigKey("inputs", "list of names", "names of u, in order", Note("u0, u1, ...")),
-                ConfigKey(
-                    "outputs", "list of names", "names of y, in order", Note("y0, y1, ...")
-                ),  # fmt: skip
+                *_SIGNAL_NAMES,
                 ConfigKey(
                     "operating_point",
                     "table: x, u",
@@ -204,15 +206,23 @@ def config_tables() -> tuple:
         ConfigTable(
             "plant_lti",
             '[plant] kind = "lti"',
-            "A linear plant x' = Ax + Bu, "
-            "y = Cx (D must be zero); its entries are the parameters A[i,j], ...",
+            "A linear plant x' = Ax + Bu, y = Cx (D must be zero); its entries are the "
+            "parameters A[i,j], ..., or, with [plant.params], numbers and expressions of "
+            'those named parameters ("-k/m"), which are then the parameters.',
             (
                 ConfigKey("kind", "string", _KIND, REQUIRED),
-                ConfigKey("A", "list of rows", "state matrix", REQUIRED),
+                ConfigKey("A", "list of rows", "state matrix (numbers or expressions)", REQUIRED),
                 ConfigKey("B", "list of rows", "input matrix", REQUIRED),
                 ConfigKey("C", "list of rows", "output matrix", REQUIRED),
                 ConfigKey("D", "list of rows", "feedthrough (zero)", None),
                 ConfigKey("x0", "list of numbers", "initial state", Note("zeros")),
+                ConfigKey(
+                    "params",
+                    "table of numbers",
+                    "physical parameters the entries name (m = 0.5)",
+                    None,
+                ),
+                *_SIGNAL_NAMES,
                 _NAME,
             ),
         ),
