@@ -6,7 +6,7 @@ Contract (names kept, more may be added)::
     [plant]
     kind = "python"                # "python" | "lti" | "crane" | "pendulum" | "dc_motor" | ...
     file = "my_plant.py"           # "python": relative to the config file (or module = "pkg.mod")
-    rhs = "my_rhs"                 # f(t, x, u, p) -> dx/dt
+    rhs = "my_rhs"                 # f(t, x, u, p) -> dx/dt (with sample_time = Ts: x_{k+1})
     output = "my_out"              # h(t, x, u, p) -> y
     x0 = [0.0, 0.0]                # ("lti": A, B, C, D as lists of rows)
     [plant.params]                 # p in this order; built-ins: overrides by name
@@ -45,7 +45,8 @@ import os
 from .._files import protect
 from .._toml import read_toml
 from ..disturbances import SineDisturbance, SpecWaveform, StepDisturbance
-from ..loop._scenario import Channel, Scenario, SolverSettings
+from ..loop._scenario import Channel, Scenario
+from ..loop._solver import SolverSettings
 from ..noise import MeasurementNoise
 from ..plants import Plant
 from ..references import ConstantReference, RestToRest

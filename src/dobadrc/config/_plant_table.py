@@ -105,9 +105,13 @@ def plant_from_table(pl, base_dir, need_inputs=1) -> Plant:
             "inputs": _names(pl, "inputs", max(nu, need_inputs), exact=False),
             "outputs": _names(pl, "outputs", max(y.size, 1), exact=True),
         }
+        kw = dict(names, params=params, x0=x0, name=pl.get("name", stem))
         try:
-            plant = Plant.from_functions(fns[0], fns[1], **names, params=params, x0=x0,
-                                         name=pl.get("name", stem))  # fmt: skip
+            if "sample_time" in pl:  # a discrete-time plant: rhs gives x_{k+1}
+                Ts = as_number(pl["sample_time"], "plant.sample_time", positive=True)
+                plant = Plant.from_difference(fns[0], fns[1], sample_time=Ts, **kw)
+            else:
+                plant = Plant.from_functions(fns[0], fns[1], **kw)
         except ValueError as exc:
             raise field_error("plant", str(exc)) from None
         if "operating_point" in pl:

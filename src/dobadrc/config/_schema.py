@@ -17,7 +17,8 @@ import inspect
 from dataclasses import dataclass
 
 from ..disturbances import SineDisturbance, SpecWaveform, StepDisturbance
-from ..loop._scenario import Channel, SolverSettings
+from ..loop._scenario import Channel
+from ..loop._solver import SolverSettings
 from ..noise import MeasurementNoise
 from ..references import ConstantReference, RestToRest
 
@@ -183,7 +184,19 @@ def config_tables() -> tuple:
                 ConfigKey("kind", "string", _KIND, REQUIRED),
                 ConfigKey("file", "path", "the plant file, relative to the config file", None),
                 ConfigKey("module", "string", "instead of file: an importable module", None),
-                ConfigKey("rhs", "string", "name of f in the file", REQUIRED),
+                ConfigKey(
+                    "rhs",
+                    "string",
+                    "name of f in the file (dx/dt, or x_{k+1} with sample_time)",
+                    REQUIRED,
+                ),
+                ConfigKey(
+                    "sample_time",
+                    "number > 0",
+                    "a discrete-time plant [s]: rhs gives "
+                    "the next state; the channels run at this rate",
+                    None,
+                ),
                 ConfigKey("output", "string", "name of h in the file", REQUIRED),
                 ConfigKey(
                     "x0",

@@ -8,7 +8,8 @@ Nothing here integrates: the engine (:mod:`dobadrc.simulation`) and the linear a
 
 from ._arrays import RunSetup, build
 from ._budget import allow_large
-from ._scenario import Channel, Scenario, SolverSettings
+from ._scenario import Channel, Scenario
+from ._solver import SolverSettings
 from ._stability import (
     holding_rest,
     linearised_loop,

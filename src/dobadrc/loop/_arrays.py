@@ -35,7 +35,7 @@ Shared = namedtuple(
     "Shared",
     "ch_out ch_in ch_order ref_kind ref_par ref_c0 ref_n0 ref_cn ref_nn ref_tab "
     "d_kind d_in d_par d_tab tables bounds nx nu ny sampled Ts lim_lo lim_hi rate delay obs_cmd "
-    "n_kind n_par n_tab",
+    "n_kind n_par n_tab discrete",
 )
 Run = namedtuple("Run", "p x0 off ns cA cBe cBu cC cD ff dPhi dGam dC dD aN aJ aV")
 Batch = Run  # same fields, each with a leading batch axis
@@ -148,6 +148,7 @@ def _shared(sc) -> tuple[Shared, list]:
         n_kind,
         n_par,
         n_tab,
+        1 if pl.discrete else 0,  # f is the next state (a difference plant at the rate Ts)
     )
     return sh, sorted(b for b in breaks if 0.0 <= b <= T)
 

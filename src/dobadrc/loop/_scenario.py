@@ -21,7 +21,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .._validation import check_order
-from .._vocabulary import DEFAULT_DISCRETIZATION, METHODS
+from .._vocabulary import DEFAULT_DISCRETIZATION
 from ..design import (
     DISCRETIZATIONS,
     SCHEMES,
@@ -32,57 +32,9 @@ from ..design import (
 )
 from ..noise import MeasurementNoise
 from ..references import ConstantReference, FunctionReference, RestToRest
+from ._solver import SolverSettings
 
-__all__ = ["Channel", "Scenario", "SolverSettings"]
-
-
-#: the tolerances the engines accept: looser than RTOL_MAX the error control no longer
-#: bounds anything (rtol 0.1 gave a negative ISE), tighter than RTOL_MIN is below the
-#: rounding of a double over a run
-RTOL_MIN, RTOL_MAX = 1e-14, 1e-3
-ATOL_MAX = 1e-2
-
-
-def check_tolerances(rtol, atol) -> None:
-    """Refuse tolerances outside ``RTOL_MIN <= rtol <= RTOL_MAX``, ``0 < atol <= ATOL_MAX``."""
-    for name, v, lo, hi in (("rtol", rtol, RTOL_MIN, RTOL_MAX), ("atol", atol, 0.0, ATOL_MAX)):
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not (lo <= v <= hi and v > 0):
-            raise ValueError(f"solver {name} must be a number in [{lo:g}, {hi:g}] (got {v!r})")
-
-
-@dataclass(frozen=True)
-class SolverSettings:
-    """Integrator tolerances, step budget and the sampling of recorded signals [s].
-
-    ``rtol`` in ``[1e-14, 1e-3]``, ``atol`` in ``(0, 1e-2]`` (:func:`check_tolerances`)."""
-
-    rtol: float = 1e-8
-    atol: float = 1e-8
-    output_dt: float = 0.01
-    max_steps: int = 2_000_000
-    #: the error RMS divides by this many states (None: the run's state count)
-    norm_size: int | None = None
-    #: the fast engine's method: ``"dopri5"`` (Dormand-Prince 5(4), the default) or
-    #: ``"dop853"`` (order 8: every ISE of the crane's beta sweep to 2e-7 at rtol 1e-5, in
-    #: half the time, but a lightly damped mode's recorded signals can then be far off)
-    method: str = "dopri5"
-
-    def __post_init__(self):
-        check_tolerances(self.rtol, self.atol)
-        for name in ("output_dt",):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 < v < math.inf:
-                raise ValueError(f"solver {name} must be a finite number > 0 (got {v!r})")
-        if not isinstance(self.max_steps, int) or self.max_steps < 1:
-            raise ValueError(f"solver max_steps must be an integer >= 1 (got {self.max_steps!r})")
-        if self.method not in METHODS:
-            raise ValueError(
-                f"solver method must be one of {', '.join(METHODS)} (got {self.method!r})"
-            )
-        if self.norm_size is not None and (
-            not isinstance(self.norm_size, int) or self.norm_size < 1
-        ):
-            raise ValueError(f"solver norm_size must be an integer >= 1 (got {self.norm_size!r})")
+__all__ = ["Channel", "Scenario"]
 
 
 @functools.lru_cache(maxsize=4096)
@@ -333,6 +285,16 @@ class Scenario:
         names = self.channel_names
         if len(set(names)) != len(names):
             raise ValueError(f"channel names must be unique (got {names})")
+        if pl.discrete:  # closed at the plant's rate
+            if any(ch.sample_time not in (None, pl.sample_time) for ch in chans):
+                raise ValueError(f"a discrete-time plant is closed at its rate: every channel's "
+                                 f"sample_time must be {pl.sample_time} s (or absent)")  # fmt: skip
+            chans = tuple(ch.replace(sample_time=pl.sample_time) for ch in chans)
+            object.__setattr__(self, "channels", chans)
+            k = self.t_final / pl.sample_time if isinstance(self.t_final, (int, float)) else 0
+            if abs(k - round(k)) > 1e-9 * max(1.0, k):
+                raise ValueError(f"t_final must be a whole number of the plant's samples "
+                                 f"({pl.sample_time} s; got {self.t_final})")  # fmt: skip
         ts = {ch.sample_time for ch in chans}
         if len(ts) > 1:
             raise ValueError("all channels must share one sample_time (or all be continuous)")

@@ -58,10 +58,10 @@ def _equilibrium(pl, y, p, driven):
 
 def holding_rest(pl, y, p, *, driven, t=0.0):
     """A rest state of a plant without an equilibrium solver: ``(x, u)`` with ``f(t, x, u) =
-    0`` and the channels' outputs at ``y`` (``NaN`` entries free), solving for the states
-    and the holding inputs of the ``driven`` inputs together (``scipy.optimize.root`` from
-    ``x0`` and ``u = 0``; the other inputs at 0), or ``None`` where no such point is found
-    (residual above 1e-9 of the equations' scale)."""
+    0`` (``= x`` for a discrete-time plant) and the channels' outputs at ``y`` (``NaN``
+    entries free), solving for the states and the holding inputs of the ``driven`` inputs
+    together (``scipy.optimize.root`` from ``x0`` and ``u = 0``; the other inputs at 0), or
+    ``None`` where no such point is found (residual above 1e-9 of the equations' scale)."""
     from scipy import optimize
 
     outs = [i for i in range(pl.ny) if np.isfinite(y[i])]
@@ -75,9 +75,10 @@ def holding_rest(pl, y, p, *, driven, t=0.0):
         u[driven] = z[nx:]
         return z[:nx], u
 
-    def residual(z):
+    def residual(z):  # continuous: dx/dt = 0; discrete-time: x_{k+1} = x_k
         x, u = split(z)
-        return np.concatenate([pl.f(t, x, u, p), pl.h(t, x, u, p)[outs] - y[outs]])
+        dx = pl.f(t, x, u, p) - (x if pl.discrete else 0.0)
+        return np.concatenate([dx, pl.h(t, x, u, p)[outs] - y[outs]])
 
     z0 = np.concatenate([pl.x0, np.zeros(len(driven))])
     with np.errstate(all="ignore"):
@@ -215,7 +216,8 @@ def _continuous_matrix(setup, plant):
 
 
 def _sampled_matrix(setup, plant):
-    """The sampled loop's transition matrix over one sample (ZOH plant, delays), assembled."""
+    """The sampled loop's transition matrix over one sample (ZOH plant, or the map of a
+    discrete-time plant; delays), assembled."""
     from scipy.linalg import expm
 
     A, B, C = plant
@@ -223,8 +225,11 @@ def _sampled_matrix(setup, plant):
     Ts = sc.sample_time
     n = A.shape[0]
     nch = setup.nch
-    M = expm(np.block([[A, B], [np.zeros((nch, n + nch))]]) * Ts)
-    Phi, Gam = M[:n, :n], M[:n, n:]
+    if sc.plant.discrete:  # the plant's map is its transition over one sample already
+        Phi, Gam = A, B
+    else:
+        M = expm(np.block([[A, B], [np.zeros((nch, n + nch))]]) * Ts)
+        Phi, Gam = M[:n, :n], M[:n, n:]
     ds = setup.discrete
     sizes = [d.nstates for d in ds]
     delays = [ch.delay for ch in sc.channels]

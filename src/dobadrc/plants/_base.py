@@ -75,6 +75,10 @@ class Plant:
         Whether ``f``/``h`` compile with numba (the fast engine can run this plant).
     why_not_compiled : str
         The reason when they do not.
+    sample_time : float or None
+        ``None``: continuous time (``f`` is ``dx/dt``).  A number ``Ts`` [s]: a discrete-time
+        plant whose ``f`` is the next state, ``x_{k+1} = f(k Ts, x_k, u_k, p)``
+        (:meth:`from_difference`).
     """
 
     name: str
@@ -91,6 +95,7 @@ class Plant:
     compiled: bool = True
     why_not_compiled: str = ""
     description: str = ""
+    sample_time: float | None = None
     _kernels: tuple = field(default=None, repr=False)
     _factory: object = field(default=None, repr=False)
     _python: bool = field(default=False, repr=False)
@@ -116,6 +121,15 @@ class Plant:
         if b.shape != (nx,) or np.any(b <= 0) or np.any(np.isnan(b)):
             raise ValueError(f"plant bounds must be {nx} numbers > 0 (inf: none)")
         self.bounds = b
+        Ts = self.sample_time
+        if Ts is not None and (isinstance(Ts, bool) or not isinstance(Ts, (int, float))
+                               or not 0 < Ts < np.inf):  # fmt: skip
+            raise ValueError(f"plant sample_time must be a number > 0 (got {Ts!r})")
+
+    @property
+    def discrete(self) -> bool:
+        """Whether this is a discrete-time plant (``f`` gives the next state)."""
+        return self.sample_time is not None
 
     def __getstate__(self):
         """Pickled without the compiled callbacks (a cache, rebuilt on first use where the
@@ -303,6 +317,29 @@ class Plant:
                 plant._factory = functools.partial(_compile_functions, f, h, nx, nu, p.size, ny)
         else:
             plant.why_not_compiled = "compile=False"
+        return plant
+
+    @classmethod
+    def from_difference(cls, f, h, *, sample_time, **kw) -> Plant:
+        """A nonlinear discrete-time plant ``x_{k+1} = f(t_k, x_k, u_k, p)``, ``y_k = h(t_k,
+        x_k, u_k, p)`` with ``t_k = k sample_time`` [s]; the keywords of
+        :meth:`from_functions` (``states``, ``inputs``, ``outputs``, ``params``, ...).
+
+        Closed by the channels' discrete controllers at the plant's rate (every channel is
+        sampled at ``sample_time``); compiled like a continuous plant when numba can.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> pl = Plant.from_difference(lambda t, x, u, p: np.array([0.9 * x[0] + u[0]]),
+        ...                            lambda t, x, u, p: np.array([x[0]]), sample_time=0.1,
+        ...                            states=1, inputs=1, outputs=1, compile=False)
+        >>> pl.discrete, pl.f(0.0, [1.0], [0.5])
+        (True, array([1.4]))
+        """
+        plant = cls.from_functions(f, h, **kw)
+        plant.sample_time = sample_time
+        plant.__post_init__()
         return plant
 
     @classmethod

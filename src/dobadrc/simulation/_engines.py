@@ -10,7 +10,7 @@ import warnings
 import numpy as np
 
 from ..loop._arrays import build, stack
-from ..loop._scenario import check_tolerances
+from ..loop._solver import check_tolerances
 from ..plants._base import PlantError
 from . import _integrator as I
 from ._finish import STATUS_TEXT, finish, n_samples, recorded_times

@@ -23,12 +23,10 @@ import numba
 import numpy as np
 
 from .._numba import stable_njit
-from ..design.discrete._sample_step import sample_bounds, sample_step
 from ..loop._arrays import Run
-from ..loop._rhs import init_modes, loop_rhs, make_view, make_work, reference_at
-from ..noise import NOISE_NONE, measured
-from ..plants._base import as_pointer
+from ..loop._rhs import init_modes, loop_rhs, make_view, make_work
 from ._dop853 import K_ROWS, advance_dop853, initial_step_dop853
+from ._sampling import iterate, sample_controllers
 from ._status import (
     STATUS_DIVERGED,
     STATUS_MAXSTEPS,
@@ -58,9 +56,6 @@ _jit = stable_njit(cache=True, error_model="numpy")
 
 #: the integration methods, as ``tol[3]`` passes them to the kernels
 METHOD_DOPRI5, METHOD_DOP853 = 0.0, 1.0
-_step = stable_njit(cache=True, error_model="numpy", inline="always")(sample_step)
-_bounds = stable_njit(cache=True, error_model="numpy", inline="always")(sample_bounds)
-_measured = stable_njit(cache=True, error_model="numpy", inline="always")(measured)
 
 _C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0])
 _A = np.array(
@@ -247,36 +242,6 @@ def _record_start(t, s, t_out, out, k_out):
 
 
 @_jit
-def sample_controllers(tk, s, f, hf, sh, run, w, v, E_prev, k, holds):
-    """The controllers' action at sample ``k`` (time ``tk``): read the measured ``e_k``
-    (noise and quantiser of :mod:`dobadrc.noise`), step every channel (limits, rate, delay,
-    algebraic loop), hold the total inputs, keep the next states in ``w``."""
-    for i in range(sh.nu):
-        w.u[i] = 0.0
-    hf(tk, as_pointer(s), as_pointer(w.u), as_pointer(run.p), as_pointer(w.y))
-    for c in range(sh.ch_out.size):
-        r, rn = reference_at(tk, v, c)
-        ym = w.y[sh.ch_out[c]]
-        if sh.n_kind[c] != NOISE_NONE:
-            ym = _measured(ym, tk, k, sh.n_kind[c], sh.n_par[c, 0], sh.n_par[c, 1], sh.tables,
-                           sh.n_tab[c, 0], sh.n_tab[c, 1])  # fmt: skip
-        e = ym - r
-        ff = run.ff[c] * rn
-        lo, hi = _bounds(sh.lim_lo[c], sh.lim_hi[c], sh.rate[c], sh.Ts, E_prev[c], ff)
-        o = run.off[c]
-        n = run.off[c + 1] - o
-        u_cmd, u_app, w.pending[c] = _step(
-            run.dPhi[c], run.dGam[c], run.dC[c], run.dD[c], s[o : o + n], w.xnext[o : o + n],
-            n, e, lo, hi, w.pending[c], sh.delay[c], sh.obs_cmd[c],
-        )  # fmt: skip
-        w.held[c] = ff + u_app
-        E_prev[c] = w.held[c]
-        if k < holds.shape[0]:
-            holds[k, c, 0] = w.held[c]
-            holds[k, c, 1] = u_cmd
-
-
-@_jit
 def integrate(f, hf, sh, run, t_breaks, t_out, tol, max_steps, out, holds):
     """Integrate one run from ``t_breaks[0]`` to ``t_breaks[-1]``, continuous or sampled-data.
 
@@ -309,6 +274,8 @@ def integrate(f, hf, sh, run, t_breaks, t_out, tol, max_steps, out, holds):
     if status != STATUS_OK:
         return status, t, s, n_rhs
     k_out = _record_start(t, s, t_out, out, 0)
+    if sh.discrete != 0:
+        return iterate(f, hf, sh, run, w, v, s, T, t_out, out, holds, E_prev)
     h = 0.0
     nb = 1
     k = 0

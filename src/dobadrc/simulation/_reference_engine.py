@@ -10,7 +10,7 @@ import math
 import numpy as np
 
 from ..loop._rhs import loop_rhs_arrays, loop_rhs_py, make_view_py, make_work, sc_reference
-from ..loop._scenario import check_tolerances
+from ..loop._solver import check_tolerances
 from ..noise import measured
 from . import _integrator as I
 from ._finish import finish, n_samples, recorded_times
@@ -221,6 +221,12 @@ def run_reference(setup, record, rtol, *, atol, controllers=None):
                 w.held[c] = ff + dc.u_prev
                 E_prev[c] = w.held[c]
                 holds[k, c] = (w.held[c], cmd)
+        if sc.plant.discrete:  # x_{k+1} = f(t_k, x_k, u_k): one map, no integration
+            s, code = _difference_step(rhs, tk, t_next, s, t_out, states, setup)
+            if code != I.STATUS_OK:
+                return finish(setup, "reference", code, t_next, s, t_out, states, counter[0],
+                              holds, record)  # fmt: skip
+            continue
         inner = [tk] + [b for b in setup.breaks if tk < b < t_next] + [t_next]
         for a0, b in zip(inner[:-1], inner[1:], strict=True):
             try:
@@ -235,8 +241,24 @@ def run_reference(setup, record, rtol, *, atol, controllers=None):
                 if code != I.STATUS_OK:
                     return finish(setup, "reference", code, sol.t[-1], s, t_out, states,
                                   counter[0], holds, record)  # fmt: skip
+    if sc.plant.discrete:
+        states[t_out >= sc.t_final - 1e-9 * sc.sample_time] = s
     return finish(setup, "reference", I.STATUS_OK, sc.t_final, s, t_out, states, counter[0],
                    holds, record)  # fmt: skip
+
+
+def _difference_step(rhs, tk, t_next, s, t_out, states, setup):
+    """One sample of a discrete-time plant: ``s`` recorded on ``[t_k, t_k+1)``, then the
+    plant's map and the ISE's rectangle rule (what the compiled
+    :func:`~dobadrc.simulation._sampling.iterate` does); ``(s_next, status)``."""
+    Ts = setup.scenario.sample_time
+    states[(t_out >= tk - 1e-9 * Ts) & (t_out < t_next - 1e-9 * Ts)] = s
+    ds = rhs(tk, s)
+    nx, i0 = setup.scenario.plant.nx, int(setup.run.off[-1])
+    s = s.copy()
+    s[:nx] = ds[:nx]
+    s[i0:] += Ts * ds[i0:]
+    return s, I.diverged(s, setup.shared.bounds)
 
 
 def _piece(a, sol, switched, t_out, states, bounds):
