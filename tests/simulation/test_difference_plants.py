@@ -110,3 +110,49 @@ def test_a_difference_plant_refuses_another_rate():
         sc.replace(channels=(sc.channels[0].replace(sample_time=0.01),))
     with pytest.raises(ValueError, match="whole number"):
         sc.replace(t_final=10.01)
+
+
+def test_the_two_tank_example_against_the_continuous_process_sampled(monkeypatch):
+    """The gallery's two tanks: the engine on the plant's map against scipy's DOP853 on the
+    continuous tank equations (rtol 1e-12) with the input held over each sample, the
+    controllers stepped by the public DiscreteController objects, the limit on the total
+    input applied as the engine does (sample_bounds): ISE to 1e-6 relative."""
+    import runpy
+    from pathlib import Path
+
+    from scipy.integrate import solve_ivp
+
+    from dobadrc.design.discrete import sample_bounds
+
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    ex = runpy.run_path(str(Path(__file__).parents[2] / "examples" / "plot_14_discrete_tanks.py"))
+    p = np.array(list(ex["params"].values()))
+    A1, A2, a1, a2, k = p
+    g = ex["G"]
+
+    def flow(t, x, u):
+        q1 = a1 * np.sqrt(2 * g * max(x[0], 0.0))
+        q2 = a2 * np.sqrt(2 * g * max(x[1], 0.0))
+        return [(k * u[0] + u[1] - q1) / A1, (q1 - q2) / A2]
+
+    for scheme, res in ex["results"].items():
+        sc = res.scenario
+        st = build(sc)
+        ch = sc.channels[0]
+        dc = DiscreteController(st.discrete[0])
+        x, ise, prev = np.array([0.2, 0.2]), 0.0, 0.0
+        Ts = sc.sample_time
+        for kk in range(round(sc.t_final / Ts)):
+            t = kk * Ts
+            r, _, rn = ch.reference(t, 2)
+            e = x[1] - r
+            ff = st.run.ff[0] * rn
+            lo, hi = sample_bounds(*ch.limits, np.inf, Ts, prev, ff)
+            dc.step(e, u_min=lo, u_max=hi)
+            prev = ff + dc.u_prev
+            u = np.array([prev, -2e-4 if t >= 150.0 else 0.0])
+            x = solve_ivp(flow, (t, t + Ts), x, args=(u,), method="DOP853", rtol=1e-12,
+                          atol=1e-14).y[:, -1]  # fmt: skip
+            ise += Ts * e * e
+        assert res.ISE(0) == pytest.approx(ise, rel=1e-6), scheme
+    assert ex["results"]["dob_adrc"].ISE(0) < ex["results"]["roeso_adrc"].ISE(0) / 3
