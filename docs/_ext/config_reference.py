@@ -23,7 +23,7 @@ from sphinx.util.nodes import nested_parse_with_titles
 
 def _toml(value) -> str:
     """A default as the TOML a user would write (or the described default)."""
-    from dobadrc.config._schema import REQUIRED, Note
+    from dobadrc.config._keys import REQUIRED, Note
 
     if value is REQUIRED:
         return "*required*"

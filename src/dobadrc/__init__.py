@@ -27,6 +27,7 @@ if sys.platform == "win32":  # pragma: no cover - refused, not tested
 _WHERE = {
     "chain": ".plants",
     "Channel": ".loop",
+    "ChannelGroup": ".loop",
     "ConstantReference": ".references",
     "crane_plant": ".plants",
     "dc_motor": ".plants",

@@ -45,12 +45,21 @@ import os
 from .._files import protect
 from .._toml import read_toml
 from ..disturbances import SineDisturbance, SpecWaveform, StepDisturbance
+from ..loop._groups import ChannelGroup
 from ..loop._scenario import Channel, Scenario
 from ..loop._solver import SolverSettings
 from ..noise import MeasurementNoise
 from ..plants import Plant
 from ..references import ConstantReference, RestToRest
-from ._fields import as_index, as_kind, as_number, as_table, check_unknown, field_error
+from ._fields import (
+    as_index,
+    as_kind,
+    as_number,
+    as_table,
+    as_vector,
+    check_unknown,
+    field_error,
+)
 from ._plant_table import plant_from_table
 from ._schema import table
 
@@ -183,6 +192,29 @@ def _disturbance(d, k):
         raise field_error(f, str(exc)) from None
 
 
+def _group(d, k):
+    f = f"group[{k}]"
+    d = as_table(d, f)
+    check_unknown(d, table("group").names(), f)
+    for key in ("channels", "B_hat"):
+        if key not in d:
+            raise field_error(f"{f}.{key}", "missing")
+    if not isinstance(d["channels"], list) or not all(isinstance(c, str) for c in d["channels"]):
+        raise field_error(f"{f}.channels", "must be a list of channel names")
+    rows = d["B_hat"]
+    if not isinstance(rows, list) or not all(isinstance(r, list) for r in rows):
+        raise field_error(f"{f}.B_hat", "must be a list of rows")
+    B = [[as_number(v, f"{f}.B_hat[{i}][{j}]") for j, v in enumerate(r)]
+         for i, r in enumerate(rows)]  # fmt: skip
+    fh = None
+    if "f_hat" in d:
+        fh = as_vector(d["f_hat"], f"{f}.f_hat")
+    try:
+        return ChannelGroup(tuple(d["channels"]), B, fh)
+    except ValueError as exc:
+        raise field_error(f, str(exc).removeprefix("group ")) from None
+
+
 def scenario_from_config(data: dict, base_dir: str = ".", plant: Plant | None = None) -> Scenario:
     """Build a :class:`Scenario` from a configuration dict (TOML-shaped).
 
@@ -201,6 +233,7 @@ def scenario_from_config(data: dict, base_dir: str = ".", plant: Plant | None = 
         raise field_error("channel", "need at least one [[channel]]")
     channels = [_channel(c, k) for k, c in enumerate(chans)]
     dists = [_disturbance(d, k) for k, d in enumerate(data.get("disturbance", []))]
+    groups = [_group(g, k) for k, g in enumerate(data.get("group", []))]
     solver = SolverSettings()
     if "solver" in data:
         s = as_table(data["solver"], "solver")
@@ -213,7 +246,8 @@ def scenario_from_config(data: dict, base_dir: str = ".", plant: Plant | None = 
         data.get("t_final", table("top").default("t_final")), "t_final", positive=True
     )
     try:
-        return Scenario(plant, channels, dists, t_final, solver, name=str(data.get("name", "")))
+        return Scenario(plant, channels, dists, t_final, solver, name=str(data.get("name", "")),
+                        groups=groups)  # fmt: skip
     except ValueError as exc:
         raise field_error("channel" if "channel" in str(exc) else "scenario", str(exc)) from None
 

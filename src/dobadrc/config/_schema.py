@@ -11,76 +11,18 @@ are read from that type, not repeated here.
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 import inspect
-from dataclasses import dataclass
 
 from ..disturbances import SineDisturbance, SpecWaveform, StepDisturbance
 from ..loop._scenario import Channel
 from ..loop._solver import SolverSettings
 from ..noise import MeasurementNoise
 from ..references import ConstantReference, RestToRest
+from ._keys import _KIND, REQUIRED, ConfigKey, ConfigTable, Note, _arg, _field
+from ._schema_plants import plant_tables
 
-__all__ = ["REQUIRED", "ConfigKey", "ConfigTable", "Note", "config_tables", "table"]
-
-
-class _Required:
-    def __repr__(self):
-        return "required"
-
-
-#: the default of a key that must be given
-REQUIRED = _Required()
-
-
-class Note(str):
-    """A default that is described, not a value (``Note("the plant's")``)."""
-
-
-@dataclass(frozen=True)
-class ConfigKey:
-    """One key: ``name``, its ``type`` (as the error messages word it), ``default``
-    (:data:`REQUIRED`, ``None`` for "absent", or a value) and ``doc`` (meaning and units)."""
-
-    name: str
-    type: str
-    doc: str
-    default: object = None
-
-
-@dataclass(frozen=True)
-class ConfigTable:
-    """One TOML table (``path``, e.g. ``"[[channel]]"``), when it applies, and its keys."""
-
-    id: str
-    path: str
-    doc: str
-    keys: tuple
-
-    def names(self) -> set:
-        """The accepted key names."""
-        return {k.name for k in self.keys}
-
-    def default(self, name: str):
-        """The default of key ``name``."""
-        return next(k.default for k in self.keys if k.name == name)
-
-
-def _field(cls, name):
-    """The default of dataclass field ``name`` of ``cls``."""
-    f = next(f for f in dataclasses.fields(cls) if f.name == name)
-    if f.default is not dataclasses.MISSING:
-        return f.default
-    if f.default_factory is not dataclasses.MISSING:
-        return f.default_factory()
-    return REQUIRED
-
-
-def _arg(cls, name):
-    """The default of constructor argument ``name`` of ``cls``."""
-    d = inspect.signature(cls).parameters[name].default
-    return REQUIRED if d is inspect.Parameter.empty else d
+__all__ = ["config_tables", "table"]
 
 
 _SOLVER = (
@@ -117,15 +59,6 @@ _NOISE = (
     ("seed", "integer >= 0", "seed of the draws (with the channel's index)"),
 )
 
-_KIND = "selects this table's variant"
-
-#: the signal names a Python or an expression-LTI plant may give
-_SIGNAL_NAMES = (
-    ConfigKey("states", "list of names", "names of x, in order (plots, CSV)", Note("x0, x1, ...")),
-    ConfigKey("inputs", "list of names", "names of u, in order", Note("u0, u1, ...")),
-    ConfigKey("outputs", "list of names", "names of y, in order", Note("y0, y1, ...")),
-)
-
 
 def _disturbance(kind: str, cls, doc: str, docs: dict) -> ConfigTable:
     """The table of a disturbance ``kind``: ``kind``, ``input`` and the numeric arguments of
@@ -145,9 +78,6 @@ def _disturbance(kind: str, cls, doc: str, docs: dict) -> ConfigTable:
             *args,
         ),
     )
-
-
-_NAME = ConfigKey("name", "string", "label of the plant in results", None)
 
 
 @functools.cache
@@ -172,100 +102,34 @@ def config_tables() -> tuple:
                 ConfigKey("plant", "table", "the plant (below)", REQUIRED),
                 ConfigKey("channel", "array of tables", "the loops, at least one", REQUIRED),
                 ConfigKey("disturbance", "array of tables", "added to plant inputs", None),
+                ConfigKey(
+                    "group",
+                    "array of tables",
+                    "MIMO channels decoupled through B_hat (below)",
+                    None,
+                ),
                 ConfigKey("solver", "table", "integrator settings", None),
             ),
         ),
         ConfigTable(
-            "plant_python",
-            '[plant] kind = "python"',
-            "A plant from Python functions f(t, x, u, p) -> dx/dt and h(t, x, u, p) -> y "
-            "(python-control's updfcn/outfcn convention; p the parameters in file order).",
+            "group",
+            "[[group]]",
+            "Channels decoupled through a known input gain matrix: u = B_hat^-1 (v - f_hat), "
+            "each channel's output then a chain of its own (MIMO, flat systems).",
             (
-                ConfigKey("kind", "string", _KIND, REQUIRED),
-                ConfigKey("file", "path", "the plant file, relative to the config file", None),
-                ConfigKey("module", "string", "instead of file: an importable module", None),
                 ConfigKey(
-                    "rhs",
-                    "string",
-                    "name of f in the file (dx/dt, or x_{k+1} with sample_time)",
+                    "channels", "list of names", "the group's channels, B_hat's rows", REQUIRED
+                ),
+                ConfigKey(
+                    "B_hat",
+                    "list of rows",
+                    "gains of the channels' inputs in the outputs' n-th derivatives",
                     REQUIRED,
                 ),
-                ConfigKey(
-                    "sample_time",
-                    "number > 0",
-                    "a discrete-time plant [s]: rhs gives "
-                    "the next state; the channels run at this rate",
-                    None,
-                ),
-                ConfigKey("output", "string", "name of h in the file", REQUIRED),
-                ConfigKey(
-                    "x0",
-                    "list of numbers",
-                    "initial state (fixes the state count)",
-                    Note("zeros, when states names them; else required"),
-                ),
-                ConfigKey("params", "table of numbers", "the parameters p, in this order", None),
-                *_SIGNAL_NAMES,
-                ConfigKey(
-                    "operating_point",
-                    "table: x, u",
-                    "the rest state (x, u) the loop is linearised at, at these parameters (f "
-                    "must vanish there; a sweep that changes them solves for it)",
-                    Note("solved for: the holding inputs with the outputs at the references' ends"),
-                ),  # fmt: skip
-                _NAME,
+                ConfigKey("f_hat", "list of numbers", "known constant drift", Note("zeros")),
             ),
         ),
-        ConfigTable(
-            "plant_lti",
-            '[plant] kind = "lti"',
-            "A linear plant x' = Ax + Bu, y = Cx (D must be zero); its entries are the "
-            "parameters A[i,j], ..., or, with [plant.params], numbers and expressions of "
-            'those named parameters ("-k/m"), which are then the parameters.',
-            (
-                ConfigKey("kind", "string", _KIND, REQUIRED),
-                ConfigKey("A", "list of rows", "state matrix (numbers or expressions)", REQUIRED),
-                ConfigKey("B", "list of rows", "input matrix", REQUIRED),
-                ConfigKey("C", "list of rows", "output matrix", REQUIRED),
-                ConfigKey("D", "list of rows", "feedthrough (zero)", None),
-                ConfigKey("x0", "list of numbers", "initial state", Note("zeros")),
-                ConfigKey(
-                    "params",
-                    "table of numbers",
-                    "physical parameters the entries name (m = 0.5)",
-                    None,
-                ),
-                *_SIGNAL_NAMES,
-                _NAME,
-            ),
-        ),
-        ConfigTable(
-            "plant_tf",
-            '[plant] kind = "tf"',
-            "A single-input single-output transfer function num(s) / den(s), strictly "
-            "proper, realised as python-control's tf2ss does; its input is input 0, its "
-            "output output 0, and its state-space entries are the parameters A[i,j], ...",
-            (
-                ConfigKey("kind", "string", _KIND, REQUIRED),
-                ConfigKey("num", "list of numbers", "numerator, highest power first", REQUIRED),
-                ConfigKey(
-                    "den", "list of numbers", "denominator, highest power first", REQUIRED
-                ),  # fmt: skip
-                ConfigKey("x0", "list of numbers", "initial state", Note("zeros")),
-                _NAME,
-            ),
-        ),
-        ConfigTable(
-            "plant_builtin",
-            '[plant] kind = "pendulum" | "dc_motor" | "two_mass" | "chain" | "crane"',
-            "A plant of the library (dobadrc.plants), its parameters overridden by name.",
-            (
-                ConfigKey("kind", "string", _KIND, REQUIRED),
-                ConfigKey("params", "table of numbers", "parameter overrides by name", None),
-                ConfigKey("x0", "list of numbers", "initial state", Note("the plant's")),
-                ConfigKey("order", "index >= 0", "chain only: its order n", 2),
-            ),
-        ),
+        *plant_tables(),
         ConfigTable(
             "channel",
             "[[channel]]",

@@ -8,6 +8,7 @@ Nothing here integrates: the engine (:mod:`dobadrc.simulation`) and the linear a
 
 from ._arrays import RunSetup, build
 from ._budget import allow_large
+from ._groups import ChannelGroup
 from ._scenario import Channel, Scenario
 from ._solver import SolverSettings
 from ._stability import (
@@ -22,6 +23,7 @@ __all__ = [
     "allow_large",
     "build",
     "Channel",
+    "ChannelGroup",
     "holding_rest",
     "linearised_loop",
     "operating_point",

@@ -28,6 +28,7 @@ import numpy as np
 
 from ..design.discrete._direct import discretize_controller
 from ._budget import check_run
+from ._groups import input_mixing
 
 __all__ = ["Batch", "Run", "RunSetup", "Shared", "build", "compressed_rows", "stack"]
 
@@ -35,7 +36,7 @@ Shared = namedtuple(
     "Shared",
     "ch_out ch_in ch_order ref_kind ref_par ref_c0 ref_n0 ref_cn ref_nn ref_tab "
     "d_kind d_in d_par d_tab tables bounds nx nu ny sampled Ts lim_lo lim_hi rate delay obs_cmd "
-    "n_kind n_par n_tab discrete",
+    "n_kind n_par n_tab discrete mixed mix u_off",
 )
 Run = namedtuple("Run", "p x0 off ns cA cBe cBu cC cD ff dPhi dGam dC dD aN aJ aV")
 Batch = Run  # same fields, each with a leading batch axis
@@ -118,6 +119,7 @@ def _shared(sc) -> tuple[Shared, list]:
                 off += table.size
     lims = np.array([ch.limits for ch in chans], dtype=float).reshape(nch, 2)
     Ts = sc.sample_time
+    mixing = input_mixing(sc)
     sh = Shared(
         np.array([ch.output for ch in chans], np.int64),
         np.array([ch.input for ch in chans], np.int64),
@@ -149,6 +151,9 @@ def _shared(sc) -> tuple[Shared, list]:
         n_par,
         n_tab,
         1 if pl.discrete else 0,  # f is the next state (a difference plant at the rate Ts)
+        0 if mixing is None else 1,  # channel groups (dobadrc.loop._groups)
+        np.zeros((pl.nu, nch)) if mixing is None else mixing[0],
+        np.zeros(pl.nu) if mixing is None else mixing[1],
     )
     return sh, sorted(b for b in breaks if 0.0 <= b <= T)
 

@@ -69,7 +69,8 @@ View = namedtuple(
     "View",
     "nch nd nu sampled m ncol ch_out ch_in ch_order ref_kind ref_par ref_c0 ref_n0 ref_cn "
     "ref_nn ref_tab d_kind d_in d_par d_tab tables p off ff aN aJ aV cBe cBu cC cD u y e v held "
-    "nx bounds spec n_kind n_par n_tab noisy em nlim lim_lo lim_hi obs_cmd utot ua mode ut0 ut1",
+    "nx bounds spec n_kind n_par n_tab noisy em nlim lim_lo lim_hi obs_cmd utot ua mode ut0 ut1 "
+    "mixed mix u_off",
 )
 
 
@@ -111,7 +112,7 @@ def _make_view(sh, run, w):
         _any_but(sh.n_kind, NOISE_NONE), as_pointer(w.em),
         _limited(sh), as_pointer(sh.lim_lo), as_pointer(sh.lim_hi), as_pointer(sh.obs_cmd),
         as_pointer(w.utot), as_pointer(w.ua), as_pointer(w.mode), as_pointer(w.ut0),
-        as_pointer(w.ut1),
+        as_pointer(w.ut1), sh.mixed, as_pointer(sh.mix), as_pointer(sh.u_off),
     )  # fmt: skip
 
 
@@ -174,7 +175,18 @@ def init_modes(v):
     return changed
 
 
-def _make_loop_rhs(ref, dist, spec, meas):
+@_inline
+def _mix_into(v, c, total):
+    """Channel ``c``'s total into the plant inputs through the groups' mixing
+    (:mod:`dobadrc.loop._groups`: column ``c`` of ``mix``, zeros skipped)."""
+    nch = v.nch
+    for j in range(v.nu):
+        mj = v.mix[j * nch + c]
+        if mj != 0.0:
+            v.u[j] += mj * total
+
+
+def _make_loop_rhs(ref, dist, spec, meas, mix_into):
     def loop_rhs(t, s, ds, f, h, v):
         """Closed-loop right-hand side: writes ``ds = d s / dt`` and, as it goes, the loop's
         signals into the work arrays (inputs ``u``, outputs ``y``, errors ``e``, commands
@@ -193,7 +205,10 @@ def _make_loop_rhs(ref, dist, spec, meas):
             e = yc - r
             v.e[c] = e
             if v.sampled != 0:  # zero-order hold: the total input is fixed over the sample
-                v.u[v.ch_in[c]] += v.held[c]
+                if v.mixed == 0:
+                    v.u[v.ch_in[c]] += v.held[c]
+                else:
+                    mix_into(v, c, v.held[c])
                 v.v[c] = v.held[c] - v.ff[c] * rn
             else:
                 if v.noisy != 0 and v.n_kind[c] != NOISE_NONE:  # what the controller reads
@@ -205,8 +220,10 @@ def _make_loop_rhs(ref, dist, spec, meas):
                 for i in range(v.off[c + 1] - o):
                     uc += v.cC[c * m + i] * s[o + i]
                 v.v[c] = uc
-                if v.nlim == 0:
+                if v.nlim == 0 and v.mixed == 0:
                     v.u[v.ch_in[c]] += v.ff[c] * rn + uc
+                elif v.nlim == 0:
+                    mix_into(v, c, v.ff[c] * rn + uc)
                 else:  # saturation (dobadrc.simulation._switching): the mode picks the input
                     ut = v.ff[c] * rn + uc
                     v.utot[c] = ut
@@ -214,6 +231,9 @@ def _make_loop_rhs(ref, dist, spec, meas):
                     ui = v.lim_hi[c] if md > 0.0 else (v.lim_lo[c] if md < 0.0 else ut)
                     v.ua[c] = uc if v.obs_cmd[c] != 0 else ui - v.ff[c] * rn
                     v.u[v.ch_in[c]] += ui
+        if v.mixed != 0:  # the groups' known drift, -B_hat^-1 f_hat
+            for j in range(v.nu):
+                v.u[j] += v.u_off[j]
         wspec = spec(t) if v.spec != 0 else 0.0  # shared by every SPEC waveform
         for k in range(v.nd):
             v.u[v.d_in[k]] += dist(
@@ -241,8 +261,9 @@ def _make_loop_rhs(ref, dist, spec, meas):
 
 #: compiled form (plant as C callbacks) and the same source in Python (reference engine for
 #: plants that do not compile)
-loop_rhs = _jit(_make_loop_rhs(_ref, _dist, _spec, _measured))
-loop_rhs_py = _make_loop_rhs(reference_value, disturbance_value, spec_waveform, measured)
+loop_rhs = _jit(_make_loop_rhs(_ref, _dist, _spec, _measured, _mix_into))
+loop_rhs_py = _make_loop_rhs(reference_value, disturbance_value, spec_waveform, measured,
+                             _mix_into.py_func)  # fmt: skip
 
 
 @_jit

@@ -32,6 +32,7 @@ from ..design import (
 )
 from ..noise import MeasurementNoise
 from ..references import ConstantReference, FunctionReference, RestToRest
+from ._groups import check_groups
 from ._solver import SolverSettings
 
 __all__ = ["Channel", "Scenario"]
@@ -244,7 +245,8 @@ class Scenario:
 
     ``params`` (a dict ``name -> value`` or a full array) overrides the plant's parameters
     for the simulated plant; ``x0`` its initial state.  ``sample_time`` is shared by all
-    sampled channels.
+    sampled channels.  ``groups``: :class:`~dobadrc.loop.ChannelGroup` objects, MIMO
+    channels decoupled through an input gain matrix (:mod:`dobadrc.loop._groups`).
     """
 
     plant: object
@@ -255,6 +257,7 @@ class Scenario:
     params: object = None
     x0: object = None
     name: str = ""
+    groups: tuple = ()
 
     def __post_init__(self):
         from ..plants import Plant
@@ -311,6 +314,8 @@ class Scenario:
         if self.sample_time is not None and self.sample_time > t:
             raise ValueError("sample_time must not exceed t_final")
         self.plant_params()  # validates names
+        object.__setattr__(self, "groups", tuple(self.groups))
+        check_groups(self)
 
     @property
     def channel_names(self) -> tuple:
