@@ -11,7 +11,8 @@ by two skewed motors, positions in m, forces in N, unit masses), closed as one g
 Each channel is then the DOB+ADRC loop of its own double integrator, and the coupling that
 remains (here none: ``B_hat = B``) is part of the total disturbance its observer estimates.
 Without the group, the same two SISO loops fight each other through ``B``: the step load on
-the first motor at 3 s moves both outputs, and the first output's ISE is 8.5 times larger and the second's 137 times.
+the first motor at 3 s moves both outputs, and the first output's ISE is 8.5 times larger
+and the second's 137 times.
 """
 
 import matplotlib.pyplot as plt

@@ -35,12 +35,15 @@ def catmull_rom(table, off, n, x):
 
 
 def tabulate(fn, dt: float, t_final: float, what: str, rows: int = 1) -> np.ndarray:
-    """Sample a vectorised user function on ``0, dt, ..., >= t_final``; shape ``(rows, n)``.
+    """Sample a vectorised user function on ``0, dt, ..., >= t_final + dt``; shape ``(rows,
+    n)``.  The sample beyond the horizon gives the interval that ends it its proper cubic
+    (with the table clamped there, the last interval's slope was wrong: a quadratic
+    disturbance's final tracking error came out 0.5 % off at ``dt = 0.01``).
 
     Raises ``ValueError`` naming ``what`` when the function fails or returns the wrong shape
     or non-finite values.
     """
-    n = int(np.ceil(t_final / dt)) + 1
+    n = int(np.ceil(t_final / dt)) + 2
     tt = np.arange(n) * dt
     try:
         v = np.asarray(fn(tt), dtype=float)

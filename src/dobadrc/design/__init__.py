@@ -9,6 +9,7 @@ import numpy as np
 
 from ._describe import describe, format_description
 from ._dob import DOBADRC, DisturbanceObserver, compose_dob_adrc
+from ._gpi import GPIADRC, GPITuning
 from ._leso import LESOADRC, LESOTuning
 from ._linear import LinearSystem, Polynomial
 from ._pid import PID
@@ -97,6 +98,8 @@ __all__ = [
     "LESOADRC",
     "LESOTuning",
     "LinearSystem",
+    "GPIADRC",
+    "GPITuning",
     "make_controller",
     "PID",
     "Polynomial",
