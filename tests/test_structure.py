@@ -245,7 +245,7 @@ def test_the_split_packages_say_what_they_hold(name):
 def test_scheme_and_discretisation_names_are_written_once():
     # dobadrc/_vocabulary.py spells the tuples out; the library and the CLI read them there
     for literal in ('("zoh", "tustin", "euler", "direct")',
-                    '("roeso_adrc", "dob_adrc", "leso_adrc", "pid")'):  # fmt: skip
+                    '("roeso_adrc", "dob_adrc", "leso_adrc", "pid", "gpi_adrc")'):  # fmt: skip
         where = [p.name for p, _ in MODULES.values() if literal in p.read_text()]
         assert where == ["_vocabulary.py"], (literal, where)
     from dobadrc import _vocabulary

@@ -3,8 +3,13 @@ line read them from here (no numpy: the command line builds its parser before an
 is imported)."""
 
 #: every controller scheme: ROESO-ADRC (eq 3, 7, 10), DOB+ADRC (eq 13-15), the full-order
-#: linear ADRC and the filtered PID baselines
-SCHEMES = ("roeso_adrc", "dob_adrc", "leso_adrc", "pid")
+#: linear ADRC and the filtered PID baselines, and the GPI-observer ADRC (by name: extension
+#: degree 2, ramp disturbances; any degree as a GPIADRC object)
+SCHEMES = ("roeso_adrc", "dob_adrc", "leso_adrc", "pid", "gpi_adrc")
+#: the schemes the comparison study runs by default (a ``[compare] schemes`` list adds
+#: ``gpi_adrc``, whose order n + 2 observer the crane's fourth-order loop cannot discretise
+#: in double precision at its tuning)
+COMPARED_SCHEMES = ("roeso_adrc", "dob_adrc", "leso_adrc", "pid")
 #: the paper's two schemes (its crane experiment compares them)
 PAPER_SCHEMES = ("roeso_adrc", "dob_adrc")
 #: the schemes with a direct z-domain design

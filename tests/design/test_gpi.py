@@ -81,3 +81,19 @@ def test_a_polynomial_disturbance_below_degree_m_leaves_no_steady_error(n):
         e1 = _final_error(c, n, lambda t, d=m: a * t**d / math.factorial(d), 30.0)
         assert e1 == pytest.approx(want, rel=1e-5), (m, e1, want)
         assert abs(want) > 1e-4
+
+
+def test_the_design_command_prints_a_gpi_form(capsys):
+    import json
+
+    from dobadrc.cli import main
+
+    argv = ["design", "--scheme", "gpi_adrc", "--order", "2", "--extension", "3", "--beta",
+            "1.0", "--wn", "3", "--zeta", "1", "--eps", "0.2", "--json"]  # fmt: skip
+    assert main(argv) == 0
+    d = json.loads(capsys.readouterr().out)
+    c = GPIADRC.from_paper(2, 1.0, 3.0, 1.0, 0.2, m=3)
+    assert d["scheme"] == "gpi_adrc" and len(d["tuning"]["p_o"]) == 2 + 3 + 1
+    np.testing.assert_allclose(d["closed_loop_poly"], c.closed_loop_polynomial())
+    z = c.z_xi()  # the estimate follows xi at low frequency: z/xi(0) = 1
+    assert abs(z(1e-9j) - 1.0) < 1e-6

@@ -81,6 +81,11 @@ def test_group_refusals_and_the_config_form():
             "solver": {"rtol": 1e-10, "atol": 1e-12}}  # fmt: skip
     sc = scenario_from_config(data)
     assert len(sc.groups) == 1 and np.array_equal(sc.groups[0].B_hat, B)
+    (g,) = simulate(sc, record=False).summary()["groups"]
+    assert g["channels"] == ["y1", "y2"]
+    fro2, det = float(np.sum(B**2)), float(np.linalg.det(B))  # 2 x 2: s_min^2 by hand
+    s_min = np.sqrt((fro2 - np.sqrt(fro2**2 - 4 * det**2)) / 2)
+    assert g["B_hat_min_singular_value"] == pytest.approx(s_min, rel=1e-12)
     data["group"][0]["B_hat"] = [[1.0, 2.0], [2.0, 4.0]]
     with pytest.raises(ValueError, match=r"group\[0\].*singular"):
         scenario_from_config(data)

@@ -139,7 +139,7 @@ def _perturbed_fields():
     solver = {"rtol": 1e-9, "atol": 1e-9, "output_dt": 0.02, "max_steps": 999, "norm_size": 7,
               "method": "dop853"}  # fmt: skip
     scen = {"disturbances": (StepDisturbance(0, 1.0, 2.0),), "t_final": 4.0, "params": {"k": 2.0},
-            "x0": [0.1, 0.0], "name": "renamed"}  # fmt: skip
+            "x0": [0.1, 0.0], "name": "renamed", "groups": "GROUP"}  # fmt: skip
     fields = {f.name for f in dataclasses.fields(Channel)}
     assert set(chan) == fields, fields ^ set(chan)
     assert set(solver) == {f.name for f in dataclasses.fields(SolverSettings)}
@@ -185,6 +185,10 @@ def test_every_field_of_a_scenario_changes_the_key():
             value = {plant.param_names[0]: 1.5 * float(plant.params[0])}
         if name == "x0":
             value = [0.1] + [0.0] * (plant.nx - 1)
+        if name == "groups":  # the one channel decoupled through a gain of its own
+            from dobadrc import ChannelGroup
+
+            value = (ChannelGroup((ref.channel_names[0],), [[2.0]]),)
         k = base_digest(_job(ref.replace(**{name: value})))
         assert k not in seen, f"scenario.{name} does not change the run key"
         seen.add(k)

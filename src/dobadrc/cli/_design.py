@@ -40,6 +40,9 @@ def add_controller_flags(p, required: bool) -> None:
     for k, h in (("kp", "proportional"), ("ki", "integral"), ("kd", "derivative")):
         p.add_argument(f"--{k}", type=float, help=f"pid: {h} gain (direct tuning)")
     p.add_argument("--tf", type=float, help="pid: derivative filter time constant [s]")
+    p.add_argument("--extension", type=int, default=2, metavar="M",
+                   help="gpi_adrc: the GPI observer's extension degree, xi^(M) = 0 "
+                   "(default 2: ramps)")  # fmt: skip
 
 
 def controller_from_args(args, scheme: str | None = None):
@@ -60,9 +63,14 @@ def controller_from_args(args, scheme: str | None = None):
     if has_direct:
         kp, ki, kd, tf = (0.0 if v is None else v for v in direct)
         return PID(args.order, args.beta, kp, ki, kd, tf)
+    m = getattr(args, "extension", 2)
+    if scheme == "gpi_adrc" and not (isinstance(m, int) and m >= 1):
+        raise UsageError(f"--extension must be an integer >= 1 (got {m!r})")
     if has_gao:
         if None in gao:
             raise UsageError("--wc and --wo go together")
+        if scheme == "gpi_adrc":
+            return _gpi(args, "from_bandwidths", args.order, m, args.wc, args.wo)
         return design_from_bandwidths(scheme, args.order, args.beta, wc=args.wc, wo=args.wo)
     if not has_paper:
         extra = ", --kp/--ki/--kd/--tf" if scheme == "pid" else ""
@@ -70,8 +78,20 @@ def controller_from_args(args, scheme: str | None = None):
     if None in paper:
         raise UsageError("--wn, --zeta and --eps go together")
     wn, zeta, eps = paper
+    if scheme == "gpi_adrc":
+        return _gpi(args, "from_paper", args.order, m, wn, zeta, eps, args.eps_on)
     return design_from_paper(scheme, args.order, args.beta, wn=wn, zeta=zeta, eps=eps,
                              eps_on=args.eps_on)  # fmt: skip
+
+
+def _gpi(args, how, *tuning):
+    """A GPI-observer ADRC of the flags' extension degree (a refused tuning: one line)."""
+    from ..design import GPIADRC, GPITuning
+
+    try:
+        return GPIADRC(args.order, args.beta, getattr(GPITuning, how)(*tuning))
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
 
 
 def _run_design(args):

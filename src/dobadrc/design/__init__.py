@@ -31,7 +31,8 @@ from .discrete._controller import (
 from .discrete._direct import direct_design, discretize_controller
 
 #: Every controller by scheme name; each class has ``from_paper(n, beta, wn, zeta, eps, eps_on)``.
-SCHEMES = {"roeso_adrc": ROESOADRC, "dob_adrc": DOBADRC, "leso_adrc": LESOADRC, "pid": PID}
+SCHEMES = {"roeso_adrc": ROESOADRC, "dob_adrc": DOBADRC, "leso_adrc": LESOADRC, "pid": PID,
+           "gpi_adrc": GPIADRC}  # fmt: skip
 
 
 def _scheme_class(scheme: str):
@@ -73,6 +74,8 @@ def design_from_bandwidths(scheme: str, n, beta, *, wc, wo):
     cls = _scheme_class(scheme)
     if cls is LESOADRC:
         return LESOADRC(n, beta, LESOTuning.from_bandwidths(n, wc, wo))
+    if cls is GPIADRC:
+        return GPIADRC(n, beta, GPITuning.from_bandwidths(n, 2, wc, wo))
     t = LESOTuning.from_bandwidths(n, wc, wo)  # validates n, wc, wo with their names
     tuning = Tuning(np.poly(np.full(t.n, -float(wo))), t.p_c)
     return make_controller(scheme, t.n, beta, tuning=tuning)

@@ -186,6 +186,29 @@ class GPIADRC:
         """Characteristic polynomial on the nominal chain, ``p_o p_c`` (separation)."""
         return np.polymul(self.tuning.p_o, self.tuning.p_c)
 
+    def z_xi(self) -> Polynomial:
+        """Disturbance-estimate sensitivity ``z/xi`` on the nominal chain (the closed loop of
+        the chain and the realisation, ``xi`` into ``e^(n)``)."""
+        from ._linear import LinearSystem as _LS
+
+        n, beta = self.n, self.beta
+        sys = self.system().close_loop("u", "u_applied")
+        k = sys.nstates
+        iu, iz = sys.index("u", "output"), sys.index("z", "output")
+        A = np.zeros((n + k, n + k))
+        A[:n, :n] = np.eye(n, k=1)
+        A[n - 1, n:] += beta * sys.C[iu]
+        A[n - 1, 0] += beta * sys.D[iu, 0]
+        A[n:, n:] = sys.A
+        A[n:, 0] += sys.B[:, 0]
+        B = np.zeros((n + k, 1))
+        B[n - 1, 0] = 1.0
+        C = np.zeros((1, n + k))
+        C[0, n:] = sys.C[iz]
+        C[0, 0] += sys.D[iz, 0]
+        return _LS(A, B, C, np.zeros((1, 1)), ("xi",), ("z",), tuple(
+            f"s{j}" for j in range(n + k))).transfer("z", "xi")  # fmt: skip
+
     def e_xi(self) -> Polynomial:
         """Tracking-error sensitivity on the nominal chain: ``e/xi = D / p_cl`` with ``D`` the
         controller's denominator (``e^(n) = beta H e + xi``)."""

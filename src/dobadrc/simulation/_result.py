@@ -160,7 +160,9 @@ class SimulationResult:
             "t_end": self.t_end,
             "n_rhs": self.n_rhs,
             "channels": self.metrics(),
-        }
+            **({"groups": [_group_summary(g) for g in self.scenario.groups]}
+               if self.scenario.groups else {}),
+        }  # fmt: skip
 
     def _walk(self, t, states):
         """``(U, Y, E, V, R, RN)`` along the samples ``(t, states)`` of this run: plant
@@ -278,3 +280,14 @@ def _noise_signal(setup, c, t):
         j = np.minimum(np.floor(t / dt + 1e-9).astype(np.int64), n - 1)
         return sh.tables[off + j]
     return np.array([measured(0.0, tk, 0, kind, dt, 0.0, sh.tables, off, n) for tk in t])
+
+
+def _group_summary(g) -> dict:
+    """A channel group in ``summary.json``: its channels, ``B_hat`` and ``B_hat``'s smallest
+    singular value (constant over the run: the distance to the singular matrices)."""
+    return {
+        "channels": list(g.channels),
+        "B_hat": g.B_hat.tolist(),
+        "f_hat": g.f_hat.tolist(),
+        "B_hat_min_singular_value": float(np.linalg.svd(g.B_hat, compute_uv=False)[-1]),
+    }

@@ -22,9 +22,10 @@ LABELS = {
     "dob_adrc": "DOB+ADRC",
     "leso_adrc": "LESO-ADRC",
     "pid": "PID",
+    "gpi_adrc": "GPI-ADRC",
 }
 COLORS = {"roeso_adrc": "tab:blue", "dob_adrc": "tab:red", "leso_adrc": "tab:green",
-          "pid": "tab:purple"}  # fmt: skip
+          "pid": "tab:purple", "gpi_adrc": "tab:orange"}  # fmt: skip
 
 
 def _csv(rows) -> str:

@@ -25,14 +25,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..._vocabulary import SCHEMES as ALL_SCHEMES
+from ..._vocabulary import COMPARED_SCHEMES
 from ...simulation import simulate
 from ...studies import grid_points, run_sweep
 from ._cases import CASES, CompareCase, case_by_name, config_case
 
 __all__ = ["CompareSettings", "Variant", "compare", "variants", "beta_interval"]
 
-SCHEMES = ALL_SCHEMES
 COLUMNS = (
     "plant", "scheme", "variant", "sample_time", "limited", "channel", "input", "order",
     "ISE", "IAE", "rms_input", "peak_input", "limit", "status", "stable", "beta_min_stable",
@@ -54,7 +53,7 @@ class CompareSettings:
     """What the study runs (``[compare]`` table of ``dobadrc compare --config``)."""
 
     plants: tuple = tuple(c.name for c in CASES)
-    schemes: tuple = SCHEMES
+    schemes: tuple = COMPARED_SCHEMES
     sample_times: tuple = (1e-3, 5e-3)
     discretization: str = "tustin"
     limit_fraction: float = 0.8
