@@ -27,7 +27,7 @@ from .._numba import stable_njit
 from ..loop._rhs import loop_rhs
 from . import _dop853_tableau as T
 from ._status import STATUS_MAXSTEPS, STATUS_OK, STATUS_STEPSIZE, diverged_at
-from ._switching import limit_retry, switch_modes
+from ._switching import limit_check, switch_modes
 
 __all__ = ["K_ROWS", "advance_dop853", "initial_step_dop853"]
 
@@ -167,18 +167,10 @@ def advance_dop853(t, t_end, h, s, K, tmp, snew, t_out, out, k_out, f, hf, v, to
             err = 1e10
         if err < 1.0:
             if v.nlim != 0:  # a saturation switch inside the step: take it again up to there
-                # a mode switched at t at most 8 times in a row (then a chattering loop
-                # runs down the step size and ends with its status)
-                h_re = limit_retry(v, h, 1e-10 * max(1.0, abs(t)) if flips < 8 else 0.0, rtol)
-                if h_re > 0.0:
-                    h = h_re
+                retry, h, nr, flips = limit_check(v, t, h, s, K[0], f, hf, rtol, flips)
+                n_rhs += nr
+                if retry:
                     continue
-                if h_re == -2.0:  # switched at t: the new modes' right-hand side
-                    loop_rhs(t, s, K[0], f, hf, v)
-                    n_rhs += 1
-                    flips += 1
-                    continue
-                flips = 0
             fac = 10.0 if err == 0.0 else min(10.0, 0.9 * err ** (-1.0 / 8.0))
             if rejected:
                 fac = min(1.0, fac)

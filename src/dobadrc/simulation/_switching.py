@@ -31,8 +31,9 @@ from __future__ import annotations
 import math
 
 from .._numba import stable_njit
+from ..loop._rhs import loop_rhs
 
-__all__ = ["limit_retry", "switch_modes"]
+__all__ = ["limit_check", "limit_retry", "switch_modes"]
 
 _inline = stable_njit(cache=True, error_model="numpy", inline="always")
 
@@ -115,3 +116,20 @@ def switch_modes(v, rtol):
             v.mode[c] = _next_mode(md, u, lo, hi)
             changed = True
     return changed
+
+
+@_inline
+def limit_check(v, t, h, s, k0, f, hf, rtol, flips):
+    """The steppers' use of :func:`limit_retry` after a step of length ``h`` from ``t``
+    passed the error control: ``(retry, h, n_rhs, flips)``.  ``retry`` with a shorter ``h``:
+    take the step again up to just past the switch; ``retry`` with the same ``h``: a mode
+    switched at ``t`` (``k0``, the right-hand side at ``(t, s)``, evaluated again: one more
+    ``n_rhs``).  At most 8 switches at ``t`` in a row (``flips``): then a chattering loop
+    runs its step size down and ends with that status."""
+    h_re = limit_retry(v, h, 1e-10 * max(1.0, abs(t)) if flips < 8 else 0.0, rtol)
+    if h_re > 0.0:
+        return True, h_re, 0, flips
+    if h_re == -2.0:
+        loop_rhs(t, s, k0, f, hf, v)
+        return True, h, 1, flips + 1
+    return False, h, 0, 0
