@@ -97,3 +97,14 @@ def test_the_design_command_prints_a_gpi_form(capsys):
     np.testing.assert_allclose(d["closed_loop_poly"], c.closed_loop_polynomial())
     z = c.z_xi()  # the estimate follows xi at low frequency: z/xi(0) = 1
     assert abs(z(1e-9j) - 1.0) < 1e-6
+
+
+def test_a_channel_names_the_extension_degree():
+    ch = Channel(output=0, input=0, order=2, scheme="gpi_adrc", beta=1.0, tuning=(3.0, 1.0, 0.2),
+                 extension=3)  # fmt: skip
+    assert ch.design().m == 3
+    assert Channel(output=0, input=0, order=2, scheme="gpi_adrc", beta=1.0,
+                   tuning=(3.0, 1.0, 0.2)).design().m == 2  # fmt: skip
+    with pytest.raises(ValueError, match="gpi_adrc"):
+        Channel(output=0, input=0, order=2, scheme="dob_adrc", beta=1.0, tuning=(3.0, 1.0, 0.2),
+                extension=3)  # fmt: skip

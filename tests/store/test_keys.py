@@ -134,7 +134,7 @@ def _perturbed_fields():
         "sample_time": 0.01, "discretization": "zoh", "limit": 5.0, "rate_limit": 50.0,
         "delay": True, "observer_input": "command", "name": "other",
         "tracking_band": 0.1, "controller": None,
-        "noise": MeasurementNoise(std=0.1, bandwidth_hz=5.0),
+        "noise": MeasurementNoise(std=0.1, bandwidth_hz=5.0), "extension": 3,
     }  # fmt: skip
     solver = {"rtol": 1e-9, "atol": 1e-9, "output_dt": 0.02, "max_steps": 999, "norm_size": 7,
               "method": "dop853"}  # fmt: skip
@@ -167,6 +167,11 @@ def test_every_field_of_a_scenario_changes_the_key():
                 "dob_adrc", 2, 1.0, wn=1.0, zeta=1.0, eps=0.25))  # fmt: skip
         elif name == "order":
             ch = base_ch.replace(order=3, tuning=(1.0, 1.0, 0.25))
+        elif name == "extension":  # the degree of the gpi_adrc scheme
+            gpi = base_ch.replace(scheme="gpi_adrc")
+            ch = gpi.replace(extension=value)
+            k0 = base_digest(_job(ref.replace(channels=(gpi,))))
+            assert base_digest(_job(ref.replace(channels=(ch,)))) != k0, name
         elif name in ("limit", "rate_limit", "delay", "discretization", "observer_input"):
             ch = base_ch.replace(sample_time=0.01, **{name: value})  # sampled-data settings
             k0 = base_digest(_job(ref.replace(channels=(base_ch.replace(sample_time=0.01),))))

@@ -143,6 +143,8 @@ def _channel(d, k):
                 raise field_error(f"{f}.{key}", "must be a string")
             kw[key] = d[key]
     kw.setdefault("scheme", table("channel").default("scheme"))
+    if "extension" in d:
+        kw["extension"] = as_index(d["extension"], f"{f}.extension")
     for key in ("beta_scale", "sample_time", "rate_limit", "tracking_band"):
         if key in d:
             kw[key] = as_number(d[key], f"{f}.{key}", positive=True)

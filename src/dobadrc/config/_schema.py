@@ -180,6 +180,12 @@ def config_tables() -> tuple:
                     "controller designed with beta_scale * beta (eq 35)",
                     _field(ch, "beta_scale"),
                 ),
+                ConfigKey(
+                    "extension",
+                    "integer >= 1",
+                    "gpi_adrc: the GPI observer's extension degree m, xi^(m) = 0",
+                    Note("2"),
+                ),
                 ConfigKey("reference", "table", "r(t) (below)", Note("constant 0")),
                 ConfigKey("noise", "table", "sensor noise and quantisation (below)", None),
                 *(ConfigKey(name, kind, doc, _field(ch, name)) for name, kind, doc in _SAMPLED),

@@ -39,7 +39,12 @@ __all__ = ["Channel", "Scenario"]
 
 
 @functools.lru_cache(maxsize=4096)
-def _designed(scheme, n, beta, tuning_key, eps_on):
+def _designed(scheme, n, beta, tuning_key, eps_on, extension=None):
+    if extension is not None:  # gpi_adrc of another extension degree than its default
+        from ..design import GPIADRC
+
+        wn, zeta, eps = tuning_key
+        return GPIADRC.from_paper(n, beta, wn, zeta, eps, eps_on, m=extension)
     if isinstance(tuning_key, tuple):  # the paper's (wn, zeta, eps), at matched bandwidth
         wn, zeta, eps = tuning_key
         return design_from_paper(scheme, n, beta, wn=wn, zeta=zeta, eps=eps, eps_on=eps_on)
@@ -87,6 +92,9 @@ class Channel:
     noise : MeasurementNoise, optional
         Sensor noise and quantisation on the measured output the controller reads
         (:mod:`dobadrc.noise`); the true error still makes the ISE and the verdicts.
+    extension : int, optional
+        ``scheme = "gpi_adrc"`` only: the GPI observer's extension degree ``m``
+        (``xi^(m) = 0``; default 2), with the paper's ``(wn, zeta, eps)`` tuning.
     """
 
     output: int = 0
@@ -109,6 +117,7 @@ class Channel:
     name: str | None = None
     tracking_band: float | None = None
     noise: MeasurementNoise | None = None
+    extension: int | None = None
 
     def __post_init__(self):
         for k in ("output", "input"):
@@ -134,6 +143,11 @@ class Channel:
                 raise ValueError(f"channel beta must be a finite nonzero number ({self.beta!r})")
             if self.tuning is None:
                 raise ValueError("channel tuning: give a Tuning, a LESOTuning or (wn, zeta, eps)")
+            m = self.extension
+            if m is not None and (self.scheme != "gpi_adrc" or isinstance(m, bool)
+                                  or not isinstance(m, int) or m < 1):  # fmt: skip
+                raise ValueError(f"channel extension is the gpi_adrc scheme's degree, an "
+                                 f"integer >= 1 (got {m!r} with {self.scheme})")  # fmt: skip
             if not isinstance(self.tuning, (Tuning, LESOTuning)):
                 try:
                     key = tuple(float(v) for v in self.tuning)
@@ -146,7 +160,8 @@ class Channel:
                     raise ValueError(f"channel tuning (wn, zeta, eps) needs 3 numbers ({key!r})")
                 object.__setattr__(self, "tuning", key)
             # validates the tuning against n and the scheme
-            _designed(self.scheme, int(self.order), float(self.beta), self.tuning, self.eps_on)
+            _designed(self.scheme, int(self.order), float(self.beta), self.tuning, self.eps_on,
+                      self.extension)  # fmt: skip
         if not isinstance(self.reference, (RestToRest, ConstantReference, FunctionReference)):
             raise ValueError(
                 "channel reference must be RestToRest, ConstantReference or FunctionReference"
@@ -224,7 +239,8 @@ class Channel:
         b = self.effective_beta
         if self.controller is not None:
             return self.controller if self.beta_scale == 1.0 else self.controller.with_beta(b)
-        return _designed(self.scheme, int(self.order), b, self.tuning, self.eps_on)
+        return _designed(self.scheme, int(self.order), b, self.tuning, self.eps_on,
+                         self.extension)  # fmt: skip
 
     def feedforward_gain(self) -> float:
         """The gain of ``u_ff = gain * r^(n)``."""
