@@ -89,3 +89,21 @@ def test_group_refusals_and_the_config_form():
     data["group"][0]["B_hat"] = [[1.0, 2.0], [2.0, 4.0]]
     with pytest.raises(ValueError, match=r"group\[0\].*singular"):
         scenario_from_config(data)
+
+
+def test_each_loop_of_a_group_has_the_margins_of_its_own_chain():
+    """Broken at one plant input with the other loop closed, a decoupled loop is its own
+    chain's: the margins of the loop on the plant (the engine's linearisation through the
+    mixing) equal those of the controller on ``1/s^2`` (the nominal-chain loop gain)."""
+    from dobadrc import loop_gain, loop_margins, plant_loop_margins
+    from dobadrc.design import design_from_paper
+
+    sc = Scenario(_plant(B), _channels(1.0, 1.0), [], t_final=6.0, solver=SOLVER,
+                  groups=(ChannelGroup(("y1", "y2"), B),))  # fmt: skip
+    want = loop_margins(loop_gain(design_from_paper("dob_adrc", 2, 1.0, wn=3.0, zeta=1.0,
+                                                    eps=0.2)))  # fmt: skip
+    for name in ("y1", "y2"):
+        got = plant_loop_margins(sc, name)
+        assert got.phase_margin_deg == pytest.approx(want.phase_margin_deg, rel=1e-8)
+        assert got.crossover_rad_s == pytest.approx(want.crossover_rad_s, rel=1e-8)
+        assert got.disk_margin == pytest.approx(want.disk_margin, rel=1e-8)
