@@ -68,7 +68,7 @@ def iterate(f, hf, sh, run, w, v, s, T, t_out, out, holds, E_prev):
     ns = run.ns
     nx = sh.nx
     nch = sh.ch_out.size
-    c_lo, c_hi, i0 = run.off[0], run.off[nch], run.off[nch]
+    c_lo, c_hi = run.off[0], run.off[nch]  # controllers; the ISE rows start at c_hi
     Ts = sh.Ts
     n = int(np.floor(T / Ts + 1e-9)) if Ts > 0 else 0
     ds = np.empty(ns)
@@ -86,7 +86,7 @@ def iterate(f, hf, sh, run, w, v, s, T, t_out, out, holds, E_prev):
         for i in range(nx):
             s[i] = ds[i]
         for c in range(nch):
-            s[i0 + c] += Ts * ds[i0 + c]
+            s[c_hi + c] += Ts * ds[c_hi + c]
         status = diverged_at(s, ns, v.bounds, v.nx)
         if status != STATUS_OK:
             return status, t + Ts, s, k + 1

@@ -167,7 +167,6 @@ def _measure(scenario, tunings, s: TuneSettings, samples, seed):
     refused or not stable on the nominal plant."""
     from ..analysis._noise import noise_transfers
     from ..analysis._plant_loops import plant_loop_margins
-    from ..loop import build
     from ..simulation import simulate
     from ._robust import robust_set
 
@@ -176,7 +175,7 @@ def _measure(scenario, tunings, s: TuneSettings, samples, seed):
         res = simulate(sc, "fast", record=True)
         if not res.stable:
             return None
-        st = build(sc)
+        st = res.setup  # the run's own designs and discretisations
         m = res.metrics()
         out = {"channels": {}}
         for c, (name, ch) in enumerate(zip(sc.channel_names, sc.channels, strict=True)):
